@@ -1,0 +1,36 @@
+# The default preset: every key that exists, with its unit. Other presets name `base: cpu`
+# and override only what differs. Unknown keys are an error.
+sim:
+  rates:
+    physics_hz: 600        # physics steps per second (dt = 1/600 s)
+    wrench_hz: 120         # wrist F/T samples per second
+    frame_hz: 30           # RGB, tactile, state and control per second
+  controller:
+    stiffness_pos: 600.0   # N/m, task-space translational stiffness
+    stiffness_rot: 60.0    # N·m/rad, task-space rotational stiffness
+    damping_ratio: 1.0     # of the apparent (operational-space) mass
+    nullspace_stiffness: 20.0   # N·m/rad, posture pull toward home
+    nullspace_damping: 2.0      # N·m·s/rad
+    model_update_hz: 120   # how often J, Λ and the nullspace projector are refreshed
+    home: [0.0, -0.247, 0.0, 0.909, 0.0, 1.156, 0.0]   # rad, joint1..joint7
+  gripper:
+    force_limit: 60.0      # N, grip force at saturation
+  camera:
+    width: 96              # px
+    height: 96             # px
+    fovy: 70.0             # deg
+  wrench:
+    force_noise: 0.03      # N, std of white noise per sample
+    torque_noise: 0.002    # N·m, std of white noise per sample
+  tactile:
+    normal_gain: 3.0       # mm of marker dz per mm of contact penetration (the pad contact is stiffer than gel)
+    lateral_gain: 0.35     # mm of dx, dy per unit gradient of the depth potential
+    shear_compliance: 20.0 # mm of marker shear per MPa of traction (gel thickness / shear modulus)
+    friction: 1.0          # pad friction coefficient used for the local slip cap
+    spread: 1.0            # taxels, std of the elastomer's Gaussian spreading kernel
+    time_constant: 0.05    # s, first-order elastomer response
+    latency_frames: 1      # frames of marker-tracking latency
+    noise: 0.003           # mm, std of white noise per channel
+render:
+  width: 640               # px, third-person view of `tfs sim render`
+  height: 480

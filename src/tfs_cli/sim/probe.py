@@ -1,0 +1,278 @@
+"""Sensor and controller probe: controlled experiments that check the cell's physics.
+
+The rig adds three objects to the cell:
+  post   a 16 x 20 mm box column on a motorised x-stage, centred between the open fingers at
+         the home pose: squeezed at five force levels, slid ±x under the pads, twisted;
+  anvil  a fixed block the closed fingertips press on with a commanded force;
+  puck   a free block that is grasped and set down on the table (force leads touch).
+Every experiment returns plain numbers (for the JSON and the tests) and the frames it
+recorded (for the figure).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from tfs_cli.sim.cell import Cell
+from tfs_cli.sim.controller import interpolate_rotation, rotation_error
+from tfs_cli.sim.loop import EpisodeLoop, Frame
+
+POST_POS = (0.40, 0.0, 0.24)          # m; spans z 0.13-0.35 around the home TCP (0.40, 0, 0.33)
+POST_HALF = (0.008, 0.010, 0.11)
+ANVIL_POS = (0.30, -0.22, 0.05)
+ANVIL_HALF = (0.04, 0.04, 0.05)
+PUCK_POS = (0.52, 0.20, 0.02)
+PUCK_HALF = (0.015, 0.010, 0.02)
+FINGERTIP_BELOW_TCP = 0.02             # m, finger tips below the TCP along the tool axis
+SAFE_Z = 0.45                          # m, TCP height that clears every probe object
+
+
+def add_probe_objects(spec: mujoco.MjSpec) -> None:
+    """Add the post (on an x-stage), the anvil and the free puck to a cell spec."""
+    box = mujoco.mjtGeom.mjGEOM_BOX
+    post = spec.worldbody.add_body(name="post", pos=list(POST_POS))
+    post.add_geom(name="post", type=box, size=list(POST_HALF), rgba=[0.85, 0.35, 0.3, 1], mass=0.2)
+    post.add_joint(name="stage", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0], damping=200, range=[-0.02, 0.02])
+    stage = spec.add_actuator(name="stage", target="stage", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    stage.set_to_position(kp=5000, kv=400)
+    spec.worldbody.add_geom(name="anvil", type=box, pos=list(ANVIL_POS), size=list(ANVIL_HALF),
+                            rgba=[0.4, 0.45, 0.55, 1])
+    puck = spec.worldbody.add_body(name="puck", pos=list(PUCK_POS))
+    puck.add_freejoint(name="puck")
+    puck.add_geom(name="puck", type=box, size=list(PUCK_HALF), rgba=[0.3, 0.7, 0.4, 1], mass=0.05,
+                  friction=[1.0, 0.01, 0.0001])
+
+
+@dataclass
+class Rig:
+    """A probe cell, its loop, and everything recorded so far (frames with phase labels)."""
+
+    loop: EpisodeLoop
+    frames: list[Frame] = field(default_factory=list)
+    phases: list[str] = field(default_factory=list)
+
+    @classmethod
+    def build(cls, sim_cfg: dict, seed: int = 0) -> "Rig":
+        cell = Cell.build(sim_cfg, add_probe_objects)
+        loop = EpisodeLoop(cell, sim_cfg, seed=seed)
+        loop.reset()
+        return cls(loop)
+
+    @property
+    def cell(self) -> Cell:
+        return self.loop.cell
+
+    def __post_init__(self) -> None:
+        self.home_pos, self.home_rot = self.cell.tcp_pose()
+
+    @property
+    def home_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.home_pos.copy(), self.home_rot.copy()
+
+    def hold(self, frames: int, pos: np.ndarray, rot: np.ndarray, width: float | None, phase: str) -> list[Frame]:
+        out = []
+        for _ in range(frames):
+            self.loop.observe()
+            out.append(self.loop.advance(pos, rot, width))
+        self.frames += out
+        self.phases += [phase] * frames
+        return out
+
+    def move(self, pos: np.ndarray, rot: np.ndarray, width: float | None, phase: str,
+             speed: float = 0.15, settle: int = 10) -> None:
+        """Straight-line TCP motion at `speed` m/s (geodesic rotation), then `settle` frames."""
+        start_pos, start_rot = self.loop.controller.target_pos, self.loop.controller.target_rot
+        dist = float(np.linalg.norm(pos - start_pos))
+        angle = float(np.linalg.norm(rotation_error(start_rot, rot)))
+        frames = max(1, int(np.ceil(max(dist / speed, angle / 1.0) * 30)))
+        fractions = np.arange(1, frames + 1) / frames
+        rots = interpolate_rotation(start_rot, rot, fractions)
+        for f, r in zip(fractions, rots):
+            self.hold(1, start_pos + f * (pos - start_pos), r, width, phase)
+        self.hold(settle, pos, rot, width, phase)
+
+    def travel(self, xy: tuple[float, float], z: float, width: float | None, phase: str) -> None:
+        """Lift to SAFE_Z, move over `xy`, descend to `z`, keeping the home orientation."""
+        pos, rot = self.loop.controller.target_pos, self.home_rot
+        self.move(np.array([pos[0], pos[1], SAFE_Z]), rot, width, phase, settle=3)
+        self.move(np.array([xy[0], xy[1], SAFE_Z]), rot, width, phase, settle=3)
+        self.move(np.array([xy[0], xy[1], z]), rot, width, phase, speed=0.1)
+
+    def set_grip_force(self, newtons: float) -> None:
+        self.cell.model.actuator_forcerange[self.cell.gripper_act] = [-newtons, newtons]
+
+    def set_stage(self, x: float) -> None:
+        self.cell.data.ctrl[self.cell.model.actuator("stage").id] = x
+
+
+def _contact_normal_force(cell: Cell, body_a: set[int], geom_b: int) -> np.ndarray:
+    """Total world-frame force (3,) N that geom_b applies to the bodies in body_a."""
+    m, d = cell.model, cell.data
+    total, f6 = np.zeros(3), np.zeros(6)
+    for i in range(d.ncon):
+        con = d.contact[i]
+        g1, g2 = int(con.geom1), int(con.geom2)
+        if geom_b not in (g1, g2) or int(m.geom_bodyid[g1 if g2 == geom_b else g2]) not in body_a:
+            continue
+        mujoco.mj_contactForce(m, d, i, f6)
+        force = con.frame.reshape(3, 3).T @ f6[:3]           # on geom2
+        total += force if g1 == geom_b else -force
+    return total
+
+
+def free_space(rig: Rig, frames: int = 30) -> dict:
+    """Hold still with the gripper open: wrench and tactile must read only noise."""
+    pos, rot = rig.home_pose
+    recorded = rig.hold(frames, pos, rot, 0.085, "free")
+    wrench = np.concatenate([f.wrench for f in recorded[5:]])
+    tactile = np.stack([f.tactile for f in recorded[5:]])
+    return {
+        "force_norm_max_n": float(np.linalg.norm(wrench[:, :3], axis=1).max()),
+        "torque_norm_max_nm": float(np.linalg.norm(wrench[:, 3:], axis=1).max()),
+        "tactile_abs_max_mm": float(np.abs(tactile).max()),
+        "tactile_noise_std_mm": float(tactile.std()),
+        "tactile_noise_free_max_mm": float(np.abs(rig.loop.tactile.instantaneous()).max()),
+    }
+
+
+def squeeze_levels(rig: Rig, forces: tuple[float, ...] = (2.0, 5.0, 10.0, 15.0, 20.0)) -> dict:
+    """Close on the centred post at increasing grip forces; normal fields must rise and mirror."""
+    pos, rot = rig.home_pose
+    sums, fields = [], []
+    for force in forces:
+        rig.set_grip_force(force)
+        recorded = rig.hold(20, pos, rot, 0.0, f"squeeze {force:g} N")
+        field = np.mean([f.tactile for f in recorded[-5:]], axis=0)
+        fields.append(field)
+        sums.append([float(field[0, ..., 2].sum()), float(field[1, ..., 2].sum())])
+    last = fields[-1]
+    # the same sensor on the opposite finger sees the mirror image across its columns
+    mirror_corr = float(np.corrcoef(last[0, ..., 2].ravel(), last[1, :, ::-1, 2].ravel())[0, 1])
+    left, right = last[0, ..., 2].sum(), last[1, ..., 2].sum()
+    return {
+        "forces_n": list(forces),
+        "dz_sum_mm": sums,
+        "monotonic": bool(all(np.all(np.diff(np.array(sums)[:, f]) > 0) for f in range(2))),
+        "mirror_corr": mirror_corr,
+        "mirror_rel_diff": float(abs(left - right) / max(left, right)),
+        "fields": fields,
+    }
+
+
+def _contact_mask(field: np.ndarray, threshold: float = 0.05) -> np.ndarray:
+    return field[..., 2] > threshold
+
+
+def slide(rig: Rig, offset: float = 0.004) -> dict:
+    """With a 10 N grip, move the post ±x under the pads; mean shear must follow the direction."""
+    pos, rot = rig.home_pose
+    rig.set_grip_force(10.0)
+    rig.hold(15, pos, rot, 0.0, "grip 10 N")
+    out: dict = {"offset_m": offset}
+    for sign, label in ((1.0, "+x"), (-1.0, "-x")):
+        rig.set_stage(sign * offset)
+        recorded = rig.hold(20, pos, rot, 0.0, f"slide {label}")
+        field = recorded[-1].tactile
+        along = []
+        for finger in range(2):
+            x_world_in_pad = rig.loop.tactile.pad_rotation(finger).T @ np.array([1.0, 0.0, 0.0])
+            mask = _contact_mask(field[finger])
+            along.append(float((field[finger][mask][:, :2] @ x_world_in_pad[:2]).mean()))
+        out[label] = {"mean_shear_along_world_x_mm": along, "field": field}
+    rig.set_stage(0.0)
+    rig.hold(20, pos, rot, 0.0, "recentre")
+    return out
+
+
+def twist(rig: Rig, degrees: float = 4.0) -> dict:
+    """Rotate the grasp about the pad normal; the change of the shear field must circulate."""
+    pos, rot = rig.home_pose
+    before = rig.hold(5, pos, rot, 0.0, "grip 10 N")[-1].tactile
+    angle = np.deg2rad(degrees)
+    about_y = np.array([[np.cos(angle), 0, np.sin(angle)], [0, 1, 0], [-np.sin(angle), 0, np.cos(angle)]])
+    rig.move(pos, about_y @ rot, 0.0, "twist", settle=15)
+    after = rig.frames[-1].tactile
+    circulation = []
+    for finger in range(2):
+        mask = _contact_mask(after[finger]).ravel()
+        xy = rig.loop.tactile.taxel_xy[finger][mask]
+        r = xy - xy.mean(0)
+        du = (after[finger] - before[finger]).reshape(-1, 3)[mask, :2]
+        cross_z = r[:, 0] * du[:, 1] - r[:, 1] * du[:, 0]
+        circulation.append(float(cross_z.sum() / (np.linalg.norm(r, axis=1) * np.linalg.norm(du, axis=1)).sum()))
+    rig.move(pos, rot, 0.0, "untwist")
+    return {"degrees": degrees, "circulation": circulation, "field": after, "delta": after - before}
+
+
+def fingertip_press(rig: Rig, command_n: float = 10.0) -> dict:
+    """Press the closed fingertips on the fixed anvil with a commanded force (impedance offset)."""
+    rot = rig.home_rot
+    surface = ANVIL_POS[2] + ANVIL_HALF[2] + FINGERTIP_BELOW_TCP
+    rig.travel(ANVIL_POS[:2], surface + 0.005, 0.0, "to anvil")
+    stiffness = rig.loop.cfg["controller"]["stiffness_pos"]
+    target = np.array([ANVIL_POS[0], ANVIL_POS[1], surface - command_n / stiffness])
+    rig.move(target, rot, 0.0, "press", speed=0.02, settle=30)
+    cell = rig.cell
+    contact = _contact_normal_force(cell, set(rig.loop.ft.subtree.tolist()), cell.model.geom("anvil").id)
+    tool_axis = cell.data.site_xmat[cell.ft_site].reshape(3, 3)[:, 2]
+    wrench = rig.frames[-1].wrench
+    measured = -float(wrench[-1, 2])        # F/T z points down the tool; the anvil pushes up
+    reported = float(contact @ -tool_axis)
+    return {"commanded_n": command_n, "ft_normal_n": measured, "mujoco_contact_n": reported,
+            "rel_error": abs(measured - reported) / max(reported, 1e-9)}
+
+
+def touch_down(rig: Rig) -> dict:
+    """Grasp the puck, lift it, set it down on the table: the wrench must lead the tactile change."""
+    rot = rig.home_rot
+    rig.set_grip_force(15.0)
+    grasp_z = PUCK_POS[2] + PUCK_HALF[2] - 0.01
+    rig.travel(PUCK_POS[:2], grasp_z, 0.085, "to puck")
+    grasp = np.array([PUCK_POS[0], PUCK_POS[1], grasp_z])
+    rig.hold(20, grasp, rot, 0.0, "grasp")
+    rig.move(grasp + [0.0, 0.0, 0.03], rot, 0.0, "lift", speed=0.05, settle=20)
+    start = len(rig.frames)
+    rig.move(grasp - [0.0, 0.0, 0.008], rot, 0.0, "set down", speed=0.1, settle=30)
+    frames = rig.frames[start:]
+    wrench_t = np.concatenate([f.wrench_time for f in frames])
+    force = np.linalg.norm(np.concatenate([f.wrench for f in frames])[:, :3], axis=1)
+    baseline = frames[0].tactile
+    change = np.array([np.linalg.norm(f.tactile - baseline) for f in frames])
+    frame_t = np.array([f.time for f in frames])
+    first_force = float(wrench_t[np.argmax(force > 1.0)]) if (force > 1.0).any() else float("nan")
+    half = float(frame_t[np.argmax(change >= 0.5 * change[-1])])
+    rig.hold(10, grasp - [0.0, 0.0, 0.008], rot, 0.085, "release")
+    frame_hz = rig.loop.cfg["rates"]["frame_hz"]
+    return {"first_wrench_above_1n_s": first_force, "tactile_half_change_s": half,
+            "lead_s": half - first_force, "lead_frames": round((half - first_force) * frame_hz, 6)}
+
+
+def controller_step(rig: Rig, step_m: float = 0.10, step_deg: float = 10.0) -> dict:
+    """Above the objects, a 10 cm step in x with a 10° step about z: errors after 1.0 s."""
+    start = np.array([0.35, 0.0, SAFE_Z])
+    rig.travel(start[:2], SAFE_Z, 0.085, "to step start")
+    angle = np.deg2rad(step_deg)
+    about_z = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]])
+    target_pos, target_rot = start + np.array([step_m, 0.0, 0.0]), about_z @ rig.home_rot
+    rig.hold(30, target_pos, target_rot, 0.085, "step")
+    tcp_pos, tcp_rot = rig.cell.tcp_pose()
+    result = {"step_m": step_m, "step_deg": step_deg,
+              "pos_error_mm_at_1s": float(1000 * np.linalg.norm(tcp_pos - target_pos)),
+              "rot_error_deg_at_1s": float(np.rad2deg(np.linalg.norm(rotation_error(tcp_rot, target_rot))))}
+    rig.move(start, rig.home_rot, 0.085, "step back")
+    return result
+
+
+def run_probe(sim_cfg: dict, seed: int = 0) -> tuple[dict, Rig]:
+    """Every experiment in a safe order; returns the measured figures and the rig (for the figure)."""
+    rig = Rig.build(sim_cfg, seed)
+    results = {"free_space": free_space(rig), "squeeze": squeeze_levels(rig), "slide": slide(rig),
+               "twist": twist(rig)}
+    rig.hold(10, *rig.home_pose, 0.085, "release")
+    results["controller_step"] = controller_step(rig)
+    results["fingertip_press"] = fingertip_press(rig)
+    results["touch_down"] = touch_down(rig)
+    return results, rig

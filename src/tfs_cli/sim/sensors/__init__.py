@@ -1,0 +1,1 @@
+"""Sensor models of the cell: wrist F/T, dual-finger marker tactile, wrist RGB camera."""

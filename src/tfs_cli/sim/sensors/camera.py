@@ -1,0 +1,62 @@
+"""Offscreen RGB cameras of the cell (the wrist camera, and views for figures).
+
+One GL context per camera, made current only when another camera rendered last: re-binding a
+context on every frame (as `mujoco.Renderer` does) costs more than rendering a 96 x 96 frame on
+a CPU (Mesa llvmpipe). Creating a camera takes about 0.2 s: make one per process, not per
+episode. Set MUJOCO_GL=egl before mujoco is imported for headless use.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from tfs_cli.sim.cell import Cell
+
+_current: "Camera | None" = None
+
+
+class Camera:
+    """Renders one named camera of `cell` to uint8 (height, width, 3)."""
+
+    def __init__(self, cell: Cell, width: int, height: int, camera: str = "gripper/wrist"):
+        model = cell.model
+        if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
+            raise ValueError(f"camera {width}x{height} exceeds the model's offscreen buffer")
+        self.cell = cell
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self.camera.fixedcamid = model.camera(camera).id
+        self.option = mujoco.MjvOption()
+        self.scene = mujoco.MjvScene(model, maxgeom=2000)
+        self.rect = mujoco.MjrRect(0, 0, width, height)
+        self.gl = mujoco.GLContext(width, height)
+        self.gl.make_current()
+        self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
+        self._buffer = np.empty((height, width, 3), dtype=np.uint8)
+        _make_current(self)
+
+    def render(self) -> np.ndarray:
+        """The current view, a new uint8 array (height, width, 3), row 0 at the top."""
+        _make_current(self)
+        m, d = self.cell.model, self.cell.data
+        mujoco.mjv_updateScene(m, d, self.option, None, self.camera, mujoco.mjtCatBit.mjCAT_ALL, self.scene)
+        mujoco.mjr_render(self.rect, self.scene, self.context)
+        mujoco.mjr_readPixels(self._buffer, None, self.rect, self.context)
+        return self._buffer[::-1].copy()
+
+    def close(self) -> None:
+        global _current
+        if _current is self:
+            _current = None
+        self.context.free()
+        self.gl.free()
+
+
+def _make_current(camera: Camera) -> None:
+    global _current
+    if _current is not camera:
+        camera.gl.make_current()
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, camera.context)
+        _current = camera

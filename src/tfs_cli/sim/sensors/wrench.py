@@ -1,0 +1,56 @@
+"""Wrist force/torque sensor: the external wrench on the gripper, in the sensor frame.
+
+A real F/T sensor reads the wrench link7 transmits to the tool (MuJoCo: cfrc_int of the `ft`
+body); that raw reading contains the gripper's weight and inertial forces, which a payload
+model removes. With an exact payload model the compensated reading equals, by Newton–Euler
+for the subtree below the sensor,
+
+    w_ext = Σ_subtree (I_b a_b + v_b ×* I_b v_b) − cfrc_int[ft] = Σ_subtree cfrc_ext[b],
+
+the wrench that contacts and applied forces exert on the F/T body and gripper. We evaluate the
+right-hand side (it is cheaper), express it in the `ft` site frame (z along the tool axis, away
+from the flange) with torque about the site origin, and add white noise per sample (std in
+the preset): (fx, fy, fz) N, (tx, ty, tz) N·m.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from tfs_cli.sim.cell import Cell
+from tfs_cli.sim.spatial import cross
+
+
+class WristFT:
+    """Samples the compensated external wrench (6,) float32; call after the dynamics are computed."""
+
+    def __init__(self, cell: Cell, cfg: dict, rng: np.random.Generator):
+        self.cell = cell
+        self.rng = rng
+        self.noise = np.r_[[cfg["force_noise"]] * 3, [cfg["torque_noise"]] * 3]
+        m = cell.model
+        self.subtree = np.array([b for b in range(m.nbody) if _descends(m, b, cell.ft_body)])
+
+    def true_wrench(self) -> np.ndarray:
+        """Noise-free external wrench (6,) in the site frame: force N, torque N·m about the site."""
+        m, d, cell = self.cell.model, self.cell.data, self.cell
+        mujoco.mj_rnePostConstraint(m, d)
+        ext = d.cfrc_ext[self.subtree].sum(0)                 # com-based (torque, force)
+        offset = d.site_xpos[cell.ft_site] - d.subtree_com[m.body_rootid[cell.ft_body]]
+        force = ext[3:]
+        torque = ext[:3] - cross(offset, force)
+        rot = d.site_xmat[cell.ft_site].reshape(3, 3)
+        return np.r_[rot.T @ force, rot.T @ torque]
+
+    def sample(self) -> np.ndarray:
+        """One noisy sample (6,) float32."""
+        return (self.true_wrench() + self.rng.normal(0.0, 1.0, 6) * self.noise).astype(np.float32)
+
+
+def _descends(m: mujoco.MjModel, body: int, ancestor: int) -> bool:
+    while body > 0:
+        if body == ancestor:
+            return True
+        body = m.body_parentid[body]
+    return False
