@@ -97,15 +97,24 @@ class Rig:
     def travel(self, xy: tuple[float, float], z: float, width: float | None, phase: str) -> None:
         """Lift to SAFE_Z, move over `xy`, descend to `z`, keeping the home orientation."""
         pos, rot = self.loop.controller.target_pos, self.home_rot
-        self.move(np.array([pos[0], pos[1], SAFE_Z]), rot, width, phase, settle=3)
+        self.move(np.array([pos[0], pos[1], SAFE_Z]), rot, None, phase, settle=3)
         self.move(np.array([xy[0], xy[1], SAFE_Z]), rot, width, phase, settle=3)
         self.move(np.array([xy[0], xy[1], z]), rot, width, phase, speed=0.1)
 
     def set_grip_force(self, newtons: float) -> None:
         self.cell.model.actuator_forcerange[self.cell.gripper_act] = [-newtons, newtons]
 
-    def set_stage(self, x: float) -> None:
-        self.cell.data.ctrl[self.cell.model.actuator("stage").id] = x
+    def ramp_stage(self, x: float, frames: int, phase: str) -> list[Frame]:
+        """Drive the post's x-stage linearly to `x` m over `frames` frames, holding the TCP target."""
+        ctrl = self.cell.data.ctrl
+        stage = self.cell.model.actuator("stage").id
+        start = float(ctrl[stage])
+        pos, rot = self.loop.controller.target_pos.copy(), self.loop.controller.target_rot.copy()
+        out = []
+        for f in np.arange(1, frames + 1) / frames:
+            ctrl[stage] = start + f * (x - start)
+            out += self.hold(1, pos, rot, None, phase)
+        return out
 
 
 def _contact_normal_force(cell: Cell, body_a: set[int], geom_b: int) -> np.ndarray:
@@ -170,20 +179,19 @@ def slide(rig: Rig, offset: float = 0.004) -> dict:
     """With a 10 N grip, move the post ±x under the pads; mean shear must follow the direction."""
     pos, rot = rig.home_pose
     rig.set_grip_force(10.0)
-    rig.hold(15, pos, rot, 0.0, "grip 10 N")
+    gripped = rig.hold(15, pos, rot, 0.0, "grip 10 N")[-1].tactile
     out: dict = {"offset_m": offset}
     for sign, label in ((1.0, "+x"), (-1.0, "-x")):
-        rig.set_stage(sign * offset)
-        recorded = rig.hold(20, pos, rot, 0.0, f"slide {label}")
-        field = recorded[-1].tactile
+        rig.ramp_stage(sign * offset, 10, f"slide {label}")
+        field = rig.hold(15, pos, rot, 0.0, f"slide {label}")[-1].tactile
         along = []
         for finger in range(2):
             x_world_in_pad = rig.loop.tactile.pad_rotation(finger).T @ np.array([1.0, 0.0, 0.0])
             mask = _contact_mask(field[finger])
             along.append(float((field[finger][mask][:, :2] @ x_world_in_pad[:2]).mean()))
-        out[label] = {"mean_shear_along_world_x_mm": along, "field": field}
-    rig.set_stage(0.0)
-    rig.hold(20, pos, rot, 0.0, "recentre")
+        out[label] = {"mean_shear_along_world_x_mm": along, "field": field, "delta": field - gripped}
+    rig.ramp_stage(0.0, 10, "recentre")
+    rig.hold(15, pos, rot, 0.0, "recentre")
     return out
 
 
@@ -276,3 +284,47 @@ def run_probe(sim_cfg: dict, seed: int = 0) -> tuple[dict, Rig]:
     results["fingertip_press"] = fingertip_press(rig)
     results["touch_down"] = touch_down(rig)
     return results, rig
+
+
+@dataclass
+class Check:
+    """One acceptance criterion of the probe."""
+
+    name: str
+    value: str
+    criterion: str
+    passed: bool
+
+
+def checks(results: dict) -> list[Check]:
+    """The probe's acceptance criteria, evaluated on `run_probe` results."""
+    free, squeeze, slide_r = results["free_space"], results["squeeze"], results["slide"]
+    press, touch, step = results["fingertip_press"], results["touch_down"], results["controller_step"]
+    plus, minus = slide_r["+x"]["mean_shear_along_world_x_mm"], slide_r["-x"]["mean_shear_along_world_x_mm"]
+    circ = results["twist"]["circulation"]
+    return [
+        Check("F/T free-space force", f"{free['force_norm_max_n']:.3f} N", "< 0.3 N", free["force_norm_max_n"] < 0.3),
+        Check("F/T free-space torque", f"{free['torque_norm_max_nm']:.4f} N·m", "< 0.03 N·m",
+              free["torque_norm_max_nm"] < 0.03),
+        Check("F/T vs MuJoCo contact (10 N press)",
+              f"{press['ft_normal_n']:.2f} vs {press['mujoco_contact_n']:.2f} N", "within ±10%",
+              press["rel_error"] < 0.10),
+        Check("tactile without contact", f"{free['tactile_noise_free_max_mm']:.4f} mm noise-free",
+              "exactly 0 before noise", free["tactile_noise_free_max_mm"] == 0.0),
+        Check("normal field vs press force", " < ".join(f"{s[0]:.0f}" for s in squeeze["dz_sum_mm"]),
+              "Σdz rises monotonically 2→20 N", squeeze["monotonic"]),
+        Check("slide +x shear sign", ", ".join(f"{v:+.3f}" for v in plus) + " mm", "> 0 on both fingers",
+              all(v > 0 for v in plus)),
+        Check("slide −x shear sign", ", ".join(f"{v:+.3f}" for v in minus) + " mm", "< 0 on both fingers",
+              all(v < 0 for v in minus)),
+        Check("twist curl", ", ".join(f"{c:+.2f}" for c in circ), "|circulation| > 0.5, opposite signs",
+              min(abs(c) for c in circ) > 0.5 and circ[0] * circ[1] < 0),
+        Check("fingers mirror", f"corr {squeeze['mirror_corr']:.4f}, Δ {100 * squeeze['mirror_rel_diff']:.2f}%",
+              "corr > 0.95, Σdz within 5%", squeeze["mirror_corr"] > 0.95 and squeeze["mirror_rel_diff"] < 0.05),
+        Check("force leads touch", f"{touch['lead_frames']:.2f} frames", "≥ 1 tactile frame",
+              touch["lead_frames"] >= 1.0),
+        Check("controller 10 cm step", f"{step['pos_error_mm_at_1s']:.2f} mm", "< 2 mm after 1.0 s",
+              step["pos_error_mm_at_1s"] < 2.0),
+        Check("controller 10° step", f"{step['rot_error_deg_at_1s']:.2f}°", "< 1° after 1.0 s",
+              step["rot_error_deg_at_1s"] < 1.0),
+    ]

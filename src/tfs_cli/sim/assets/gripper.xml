@@ -31,10 +31,10 @@
             rgba="0.6 0.6 0.62 1"/>
       <site name="ft" pos="0 0 0"/>
       <body name="gripper_base" pos="0 0 0.035">
-        <geom name="housing" type="box" pos="0 0 0.045" size="0.032 0.045 0.04" mass="0.65"/>
-        <geom name="camera_mount" type="box" pos="0.05 0 0.02" size="0.018 0.045 0.013" mass="0.07"
+        <geom name="housing" type="box" pos="0 0 0.045" size="0.02 0.045 0.04" mass="0.65"/>
+        <geom name="camera_mount" type="box" pos="0.05 0 0.03" size="0.03 0.02 0.01" mass="0.07"
               rgba="0.3 0.3 0.32 1"/>
-        <camera name="wrist" pos="0.062 0 0.02" xyaxes="0 1 0 0.914 0 0.406" fovy="70"/>
+        <camera name="wrist" pos="0.085 0 0.03" xyaxes="0 1 0 0.862 0 0.506" fovy="58"/>
         <site name="tcp" pos="0 0 0.155" size="0.004" rgba="1 0.2 0.2 1"/>
         <body name="left_finger" pos="0 0 0.155">
           <joint name="left_finger"/>

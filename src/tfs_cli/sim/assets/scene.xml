@@ -11,6 +11,7 @@
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
   </visual>
   <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.8" rgb2="0.95 0.95 0.97" width="64" height="64"/>
     <material name="floor" rgba="0.78 0.78 0.76 1"/>
     <material name="table" rgba="0.55 0.42 0.3 1"/>
   </asset>
@@ -20,6 +21,6 @@
     <!-- table top at z = 0, robot base at the origin -->
     <geom name="table" type="box" size="0.6 0.5 0.02" pos="0.45 0 -0.02" material="table"/>
     <site name="arm_mount" pos="0 0 0"/>
-    <camera name="overview" pos="1.15 -0.85 0.75" xyaxes="0.6 0.8 0 -0.35 0.26 0.9"/>
+    <camera name="overview" pos="1.45 -1.05 1.0" xyaxes="0.6 0.8 0 -0.34 0.26 0.9"/>
   </worldbody>
 </mujoco>

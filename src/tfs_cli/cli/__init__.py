@@ -1,0 +1,1 @@
+"""The `tfs` command line: one small typer module per command group."""

@@ -1,0 +1,74 @@
+"""`tfs`: the entry point. Registers the command groups and turns errors into one line, exit 2."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+os.environ.setdefault("MUJOCO_GL", "egl")   # headless rendering unless the user chose a backend
+
+import typer  # noqa: E402
+from rich.console import Console  # noqa: E402
+
+from tfs_cli import __version__  # noqa: E402
+from tfs_cli.cli import doctor, sim  # noqa: E402
+from tfs_cli.errors import TfsError  # noqa: E402
+
+app = typer.Typer(
+    name="tfs",
+    help="TacForeSight in simulation: force-guided tactile world models for contact-rich manipulation.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+app.add_typer(sim.app, name="sim", help="The simulated cell: render it, probe its sensors.")
+app.command("doctor", help="Check Python, torch, MuJoCo, rendering, CPU threads and GPUs.")(doctor.doctor)
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"tfs {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version."),
+) -> None:
+    """TacForeSight in simulation."""
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the CLI; user errors print one line on stderr and exit with code 2."""
+    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    try:
+        app(args=argv, prog_name="tfs", standalone_mode=False)
+    except TfsError as exc:
+        err.print(f"[bold red]error:[/] {exc}")
+        sys.exit(2)
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
+    except (typer.Abort, KeyboardInterrupt):
+        err.print("interrupted")
+        sys.exit(130)
+    except Exception as exc:
+        if not _is_usage_error(exc):
+            raise
+        if type(exc).__name__ == "NoArgsIsHelpError":     # help was printed: not an error
+            sys.exit(0)
+        message = " ".join(exc.format_message().split())
+        err.print(f"[bold red]error:[/] {message} — run `tfs {_subcommand(exc)}--help`")
+        sys.exit(2)
+
+
+def _is_usage_error(exc: Exception) -> bool:
+    """Click's UsageError family (typer vendors click in newer releases, so match by name)."""
+    return any(cls.__name__ == "UsageError" for cls in type(exc).__mro__)
+
+
+def _subcommand(exc: Exception) -> str:
+    ctx = getattr(exc, "ctx", None)
+    if ctx is None or ctx.parent is None:
+        return ""
+    return " ".join(ctx.command_path.split()[1:]) + " "
