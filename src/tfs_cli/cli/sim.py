@@ -45,7 +45,7 @@ def render(
     loop.reset()
     pos, rot = cell.tcp_pose()
     loop.hold(settle_frames, pos, rot, 0.085)
-    overview = Camera(cell, view["width"], view["height"], camera="overview")
+    overview = Camera(cell, view["width"], view["height"], camera="overview", skybox=True)
     wrist = Camera(cell, sim_cfg["camera"]["width"], sim_cfg["camera"]["height"])
     images = [overview.render(), wrist.render()]
     side_by_side(images, [f"cell ({view['width']}x{view['height']})",

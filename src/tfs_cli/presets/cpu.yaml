@@ -11,7 +11,7 @@ sim:
     damping_ratio: 1.0     # of the apparent (operational-space) mass
     nullspace_stiffness: 20.0   # N·m/rad, posture pull toward home
     nullspace_damping: 2.0      # N·m·s/rad
-    model_update_hz: 120   # how often J, Λ and the nullspace projector are refreshed
+    model_update_hz: 60    # Hz, how often J, Λ and the nullspace projector are refreshed
     home: [0.0, -0.247, 0.0, 0.909, 0.0, 1.156, 0.0]   # rad, joint1..joint7
   gripper:
     force_limit: 60.0      # N, grip force at saturation

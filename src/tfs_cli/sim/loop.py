@@ -97,13 +97,19 @@ class EpisodeLoop:
         mujoco.mj_forward(m, d)
         m.opt.disableflags |= SENSOR_OFF
         first = self.ft.sample()
-        pos, rot = self.cell.tcp_pose()
-        state = np.concatenate([pos, rot[:, 0], rot[:, 1], [self.cell.gripper_width()], d.qpos[self.cell.arm_qpos]])
+        cell = self.cell
+        rot = d.site_xmat[cell.tcp_site]                    # row-major 3x3: columns 0, 1 are [0::3], [1::3]
+        state = np.empty(len(STATE_NAMES), dtype=np.float32)
+        state[:3] = d.site_xpos[cell.tcp_site]
+        state[3:6] = rot[0::3]
+        state[6:9] = rot[1::3]
+        state[9] = d.qpos[cell.finger_qpos].sum()
+        state[10:] = d.qpos[cell.arm_qpos]
         self._pending = Frame(
             time=d.time,
             rgb=self.camera.render() if self.camera is not None else None,
             tactile=self.tactile.sample(),
-            state=state.astype(np.float32),
+            state=state,
             wrench=first[None],
             wrench_time=np.array([d.time]),
         )

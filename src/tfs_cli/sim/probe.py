@@ -19,6 +19,7 @@ import numpy as np
 from tfs_cli.sim.cell import Cell
 from tfs_cli.sim.controller import interpolate_rotation, rotation_error
 from tfs_cli.sim.loop import EpisodeLoop, Frame
+from tfs_cli.sim.sensors.camera import Camera
 
 POST_POS = (0.40, 0.0, 0.24)          # m; spans z 0.13-0.35 around the home TCP (0.40, 0, 0.33)
 POST_HALF = (0.008, 0.010, 0.11)
@@ -55,9 +56,11 @@ class Rig:
     phases: list[str] = field(default_factory=list)
 
     @classmethod
-    def build(cls, sim_cfg: dict, seed: int = 0) -> "Rig":
+    def build(cls, sim_cfg: dict, seed: int = 0, wrist_camera: bool = False) -> "Rig":
+        """The probe cell; with `wrist_camera` every frame also renders the wrist RGB image."""
         cell = Cell.build(sim_cfg, add_probe_objects)
-        loop = EpisodeLoop(cell, sim_cfg, seed=seed)
+        camera = Camera(cell, sim_cfg["camera"]["width"], sim_cfg["camera"]["height"]) if wrist_camera else None
+        loop = EpisodeLoop(cell, sim_cfg, seed=seed, camera=camera)
         loop.reset()
         return cls(loop)
 
@@ -274,16 +277,21 @@ def controller_step(rig: Rig, step_m: float = 0.10, step_deg: float = 10.0) -> d
     return result
 
 
-def run_probe(sim_cfg: dict, seed: int = 0) -> tuple[dict, Rig]:
+def run_probe(sim_cfg: dict, seed: int = 0, wrist_camera: bool = False) -> tuple[dict, Rig]:
     """Every experiment in a safe order; returns the measured figures and the rig (for the figure)."""
-    rig = Rig.build(sim_cfg, seed)
+    rig = Rig.build(sim_cfg, seed, wrist_camera)
+    return run_probe_on(rig), rig
+
+
+def run_probe_on(rig: Rig) -> dict:
+    """Every experiment, in a safe order, on an existing rig."""
     results = {"free_space": free_space(rig), "squeeze": squeeze_levels(rig), "slide": slide(rig),
                "twist": twist(rig)}
     rig.hold(10, *rig.home_pose, 0.085, "release")
     results["controller_step"] = controller_step(rig)
     results["fingertip_press"] = fingertip_press(rig)
     results["touch_down"] = touch_down(rig)
-    return results, rig
+    return results
 
 
 @dataclass

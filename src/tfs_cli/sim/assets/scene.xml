@@ -4,9 +4,9 @@
 <mujoco model="tfs_cell">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.0016666666666666668" integrator="implicitfast" cone="elliptic"
-          impratio="10" noslip_iterations="2"/>
+          impratio="10"/>
   <visual>
-    <quality shadowsize="0" offsamples="0" numslices="12" numstacks="6"/>
+    <quality shadowsize="0" offsamples="0" numslices="24" numstacks="12"/>
     <global offwidth="1280" offheight="960"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
   </visual>

@@ -14,25 +14,35 @@ import numpy as np
 from tfs_cli.sim.cell import Cell
 
 _current: "Camera | None" = None
+SMALL_IMAGE = 160    # px; images up to this size use coarse tessellation of capsules and spheres
 
 
 class Camera:
-    """Renders one named camera of `cell` to uint8 (height, width, 3)."""
+    """Renders one named camera of `cell` to uint8 (height, width, 3); the skybox costs about 10%."""
 
-    def __init__(self, cell: Cell, width: int, height: int, camera: str = "gripper/wrist"):
+    def __init__(self, cell: Cell, width: int, height: int, camera: str = "gripper/wrist", skybox: bool = False):
         model = cell.model
-        if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
-            raise ValueError(f"camera {width}x{height} exceeds the model's offscreen buffer")
         self.cell = cell
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self.camera.fixedcamid = model.camera(camera).id
         self.option = mujoco.MjvOption()
         self.scene = mujoco.MjvScene(model, maxgeom=2000)
+        self.scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = skybox    # the wrist view rarely sees the sky
         self.rect = mujoco.MjrRect(0, 0, width, height)
         self.gl = mujoco.GLContext(width, height)
         self.gl.make_current()
-        self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        # Size the offscreen buffer to this camera (clearing a larger one costs more than the frame)
+        # and tessellate round geoms coarsely for small images (vertex work is on the CPU).
+        glob, quality = model.vis.global_, model.vis.quality
+        saved = glob.offwidth, glob.offheight, quality.numslices, quality.numstacks
+        glob.offwidth, glob.offheight = width, height
+        if max(width, height) <= SMALL_IMAGE:
+            quality.numslices, quality.numstacks = 8, 4
+        try:
+            self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        finally:
+            glob.offwidth, glob.offheight, quality.numslices, quality.numstacks = saved
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
         self._buffer = np.empty((height, width, 3), dtype=np.uint8)
         _make_current(self)

@@ -47,14 +47,20 @@ class PoissonGradient:
         self.inv_eig = 1.0 / (eig_r[:, None] + eig_c[None, :])
 
     def potential(self, depth: np.ndarray) -> np.ndarray:
-        """φ (rows, cols) for a depth map (rows, cols)."""
+        """φ (..., rows, cols) for depth maps (..., rows, cols)."""
         spectrum = self.basis_r @ depth @ self.basis_c
         return self.basis_r @ (spectrum * self.inv_eig) @ self.basis_c
 
     def __call__(self, depth: np.ndarray) -> np.ndarray:
-        """Gradient (rows, cols, 2) of the potential of `depth` (rows, cols)."""
-        phi = np.pad(self.potential(depth), 1)
-        return 0.5 * np.stack([phi[1:-1, 2:] - phi[1:-1, :-2], phi[2:, 1:-1] - phi[:-2, 1:-1]], -1)
+        """Gradient (..., rows, cols, 2) of the potential of `depth` (..., rows, cols)."""
+        phi = self.potential(depth)
+        grad = np.empty(phi.shape + (2,))
+        padded = np.zeros(phi.shape[:-2] + (phi.shape[-2] + 2, phi.shape[-1] + 2))
+        padded[..., 1:-1, 1:-1] = phi
+        np.subtract(padded[..., 1:-1, 2:], padded[..., 1:-1, :-2], out=grad[..., 0])
+        np.subtract(padded[..., 2:, 1:-1], padded[..., :-2, 1:-1], out=grad[..., 1])
+        grad *= 0.5
+        return grad
 
 
 def _sine_basis(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -77,6 +83,11 @@ class TactileSensors:
         self.taxel_xy_m = self.taxel_xy / 1000.0
         self.taxel_area = _taxel_area(self.taxel_xy)          # mm²
         self._perp = np.array([-1.0, 1.0])                    # (y, x) → (−y, x): ẑ × r
+        start = cell.tactile_adr
+        if start[1] != start[0] + 3 * ROWS * COLS:
+            raise ValueError("the two tactile sensors must be adjacent in sensordata")
+        # depth of both plates: channel 0 of each (3, 700) block, as one strided view
+        self._depth_view = cell.data.sensordata[start[0]: start[0] + 6 * ROWS * COLS].reshape(2, 3, ROWS * COLS)[:, 0]
         self.reset()
 
     def reset(self) -> None:
@@ -137,42 +148,39 @@ class TactileSensors:
 
     def instantaneous(self) -> np.ndarray:
         """The field (2, 35, 20, 3) mm implied by the current contact state, before gel dynamics."""
-        cfg, d = self.cfg, self.cell.data
+        cfg = self.cfg
+        depth = 1000.0 * self._depth_view.reshape(2, ROWS * COLS)           # mm, channel 0 of each plate
         field = np.zeros((2, ROWS, COLS, 3))
-        depths = 1000.0 * np.stack([d.sensordata[a: a + ROWS * COLS] for a in self.cell.tactile_adr])  # mm
-        if not depths.any():
+        if not depth.any():
             return field
         loads, moments = self._pad_loads()
-        for finger in range(2):
-            depth = depths[finger]
-            if not depth.any():
-                continue
-            lateral = -cfg["lateral_gain"] * self.gradient(depth.reshape(ROWS, COLS)).reshape(-1, 2)
-            normal = max(loads[finger, 2], 0.0)                              # N pressing into the gel
-            shear = self._traction(depth, loads[finger, :2], moments[finger, 2], normal, finger)
-            shear *= cfg["shear_compliance"] / self.taxel_area
-            field[finger, ..., :2] = (lateral + shear).reshape(ROWS, COLS, 2)
-            field[finger, ..., 2] = cfg["normal_gain"] * depth.reshape(ROWS, COLS)
-            if cfg["spread"] > 0:
-                field[finger] = cv2.GaussianBlur(field[finger], (0, 0), cfg["spread"], borderType=cv2.BORDER_CONSTANT)
+        field[..., :2] = -cfg["lateral_gain"] * self.gradient(depth.reshape(2, ROWS, COLS))
+        shear = self._traction(depth, loads[:, :2], moments[:, 2], np.maximum(loads[:, 2], 0.0))
+        field[..., :2] += (cfg["shear_compliance"] / self.taxel_area) * shear.reshape(2, ROWS, COLS, 2)
+        field[..., 2] = cfg["normal_gain"] * depth.reshape(2, ROWS, COLS)
+        if cfg["spread"] > 0:          # both fingers' six channels in one pass
+            stacked = field.transpose(1, 2, 0, 3).reshape(ROWS, COLS, 6)
+            blurred = cv2.GaussianBlur(stacked, (0, 0), cfg["spread"], borderType=cv2.BORDER_CONSTANT)
+            field = blurred.reshape(ROWS, COLS, 2, 3).transpose(2, 0, 1, 3)
         return field
 
-    def _traction(self, depth: np.ndarray, f_t: np.ndarray, m_z: float, f_n: float, finger: int) -> np.ndarray:
-        """Tangential traction per taxel (700, 2) N, Winkler-distributed and Coulomb-capped.
+    def _traction(self, depth: np.ndarray, f_t: np.ndarray, m_z: np.ndarray, f_n: np.ndarray) -> np.ndarray:
+        """Tangential traction per taxel (2, 700, 2) N, Winkler-distributed and Coulomb-capped.
 
-        `depth` (700,) mm weights the pressure; f_t (2,) N and m_z N·m (about the pad centre) are
-        the pad-frame tangential force and twisting moment; f_n N the normal force.
+        `depth` (2, 700) mm weights the pressure; f_t (2, 2) N and m_z (2,) N·m (about each pad
+        centre) are the pad-frame tangential forces and twisting moments; f_n (2,) N the normal forces.
         """
-        w = depth / depth.sum()
-        xy = self.taxel_xy_m[finger]                                         # (700, 2) m
-        c = w @ xy                                                           # pressure centre
-        r = xy - c
-        polar = w @ (r * r).sum(1)
-        m_c = m_z - (c[0] * f_t[1] - c[1] * f_t[0])                          # moment about c
-        spin = m_c / polar if polar > 1e-12 else 0.0
-        t = w[:, None] * (f_t + spin * r[:, ::-1] * self._perp)
-        limit = (self.cfg["friction"] * f_n) * w
-        mag = np.sqrt((t * t).sum(1))
+        total = depth.sum(1, keepdims=True)
+        w = depth / np.where(total > 0, total, 1.0)                         # (2, 700), rows sum to 1 or 0
+        xy = self.taxel_xy_m                                                 # (2, 700, 2) m
+        c = np.einsum("fk,fkj->fj", w, xy)                                   # pressure centres (2, 2)
+        r = xy - c[:, None]
+        polar = np.einsum("fk,fk->f", w, (r * r).sum(2))
+        m_c = m_z - (c[:, 0] * f_t[:, 1] - c[:, 1] * f_t[:, 0])              # moments about c
+        spin = np.where(polar > 1e-12, m_c / np.where(polar > 1e-12, polar, 1.0), 0.0)
+        t = w[..., None] * (f_t[:, None] + spin[:, None, None] * r[..., ::-1] * self._perp)
+        limit = (self.cfg["friction"] * f_n)[:, None] * w
+        mag = np.sqrt((t * t).sum(2))
         slipping = mag > limit
         t[slipping] *= (limit[slipping] / mag[slipping])[:, None]
         return t

@@ -29,19 +29,27 @@ class WristFT:
         self.cell = cell
         self.rng = rng
         self.noise = np.r_[[cfg["force_noise"]] * 3, [cfg["torque_noise"]] * 3]
-        m = cell.model
+        m, d = cell.model, cell.data
         self.subtree = np.array([b for b in range(m.nbody) if _descends(m, b, cell.ft_body)])
+        if not np.array_equal(self.subtree, np.arange(self.subtree[0], self.subtree[-1] + 1)):
+            raise ValueError("the bodies below the F/T sensor must be contiguous")
+        # views into MjData, so that a sample does no lookups
+        self._cfrc_ext = d.cfrc_ext[self.subtree[0]: self.subtree[-1] + 1]
+        self._site_pos = d.site_xpos[cell.ft_site]
+        self._site_mat = d.site_xmat[cell.ft_site].reshape(3, 3)
+        self._ref = d.subtree_com[m.body_rootid[cell.ft_body]]
+        self._out = np.empty(6)
 
     def true_wrench(self) -> np.ndarray:
         """Noise-free external wrench (6,) in the site frame: force N, torque N·m about the site."""
-        m, d, cell = self.cell.model, self.cell.data, self.cell
-        mujoco.mj_rnePostConstraint(m, d)
-        ext = d.cfrc_ext[self.subtree].sum(0)                 # com-based (torque, force)
-        offset = d.site_xpos[cell.ft_site] - d.subtree_com[m.body_rootid[cell.ft_body]]
+        mujoco.mj_rnePostConstraint(self.cell.model, self.cell.data)
+        ext = self._cfrc_ext.sum(0)                         # com-based (torque, force)
         force = ext[3:]
-        torque = ext[:3] - cross(offset, force)
-        rot = d.site_xmat[cell.ft_site].reshape(3, 3)
-        return np.r_[rot.T @ force, rot.T @ torque]
+        torque = ext[:3] - cross(self._site_pos - self._ref, force)
+        out = self._out
+        np.matmul(force, self._site_mat, out=out[:3])       # Rᵀ f
+        np.matmul(torque, self._site_mat, out=out[3:])
+        return out.copy()
 
     def sample(self) -> np.ndarray:
         """One noisy sample (6,) float32."""

@@ -1,0 +1,136 @@
+"""Throughput of the simulated cell with every sensor on, beside robosuite's Lift.
+
+Workloads (one core: BLAS and OpenMP threads pinned to 1):
+  contact  the whole sensor probe (squeeze, slides, twist, fingertip press, pick and set-down,
+           free travel between them) with the 96 x 96 wrist camera rendering every frame;
+  free     free-space reaching with the camera on (no contacts).
+Reports frames/s of 30 Hz data (and × real time), the median of several repeats, and the split
+of wall time into physics + control, tactile, wrench and rendering (measured by wrapping those
+calls). Then runs robosuite's Lift (Panda, OSC_POSE, one 96 x 96 eye-in-hand camera) in its own
+venv (benchmarks/peers/setup_robosuite.sh) and prints the ratio; that row is skipped with a
+message if robosuite cannot be installed.
+
+    python benchmarks/sim_throughput.py [--repeats 3] [--no-peer] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[var] = "1"
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+
+from tfs_cli.config import load_preset  # noqa: E402
+from tfs_cli.sim import probe  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class Timed:
+    """Wraps a bound method and accumulates its wall time."""
+
+    def __init__(self, obj, name: str):
+        self.obj, self.name, self.total = obj, name, 0.0
+        self.inner = getattr(obj, name)
+        setattr(obj, name, self)
+
+    def __call__(self, *args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return self.inner(*args, **kwargs)
+        finally:
+            self.total += time.perf_counter() - start
+
+
+def run_contact(sim_cfg: dict) -> dict:
+    rig = probe.Rig.build(sim_cfg, wrist_camera=True)
+    return _timed(rig, lambda: probe.run_probe_on(rig))
+
+
+def run_free(sim_cfg: dict) -> dict:
+    rig = probe.Rig.build(sim_cfg, wrist_camera=True)
+
+    def reach():
+        pos, rot = rig.home_pose
+        for dx, dy, dz in ((0.1, 0.1, 0.1), (-0.1, 0.15, 0.05), (0.05, -0.15, 0.12), (0.0, 0.0, 0.1)):
+            rig.move(pos + [dx, dy, dz], rot, 0.085, "reach", speed=0.2, settle=5)
+
+    return _timed(rig, reach)
+
+
+def _timed(rig: probe.Rig, work) -> dict:
+    loop = rig.loop
+    parts = {"tactile": Timed(loop.tactile, "sample"), "rendering": Timed(loop.camera, "render"),
+             "wrench": Timed(loop.ft, "sample")}
+    start_frames = len(rig.frames)
+    start = time.perf_counter()
+    work()
+    wall = time.perf_counter() - start
+    frames = len(rig.frames) - start_frames
+    split = {name: part.total for name, part in parts.items()}
+    split["physics+control"] = wall - sum(split.values())
+    return {"frames": frames, "seconds": wall, "fps": frames / wall,
+            "split": {k: v / wall for k, v in split.items()}}
+
+
+def peer() -> dict | None:
+    setup = subprocess.run(["bash", str(ROOT / "benchmarks/peers/setup_robosuite.sh")], capture_output=True, text=True)
+    if setup.returncode != 0:
+        print(setup.stderr.strip() or "robosuite peer unavailable", file=sys.stderr)
+        return None
+    run = subprocess.run([str(ROOT / ".venv-robosuite/bin/python"), str(ROOT / "benchmarks/peers/robosuite_lift.py"),
+                          "--frames", "300", "--camera-size", "96"], capture_output=True, text=True,
+                         env={**os.environ, "MUJOCO_GL": "egl"})
+    if run.returncode != 0:
+        print(f"robosuite peer failed: {run.stderr.strip().splitlines()[-1:]}", file=sys.stderr)
+        return None
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--preset", default="cpu")
+    parser.add_argument("--no-peer", action="store_true")
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args()
+    sim_cfg = load_preset(args.preset)["sim"]
+    frame_hz = sim_cfg["rates"]["frame_hz"]
+    results = {}
+    for name, run in (("contact", run_contact), ("free", run_free)):
+        runs = [run(sim_cfg) for _ in range(args.repeats)]
+        best = sorted(runs, key=lambda r: r["fps"])[len(runs) // 2]
+        results[name] = {**best, "fps_runs": [round(r["fps"], 1) for r in runs],
+                         "fps_median": statistics.median(r["fps"] for r in runs)}
+    print(f"{'workload':<10} {'frames':>7} {'frames/s':>9} {'× real time':>12}   split (physics+control / tactile / wrench / rendering)")
+    for name, r in results.items():
+        s = r["split"]
+        print(f"{name:<10} {r['frames']:>7} {r['fps_median']:>9.0f} {r['fps_median'] / frame_hz:>12.1f}   "
+              f"{100 * s['physics+control']:.0f}% / {100 * s['tactile']:.0f}% / {100 * s['wrench']:.0f}% / "
+              f"{100 * s['rendering']:.0f}%")
+    if not args.no_peer:
+        other = peer()
+        if other is not None:
+            results["robosuite"] = other
+            ratio = results["contact"]["fps_median"] / other["fps"]
+            print(f"{'robosuite':<10} {other['frames']:>7} {other['fps']:>9.1f} {other['fps'] / other['control_hz']:>12.1f}"
+                  f"   Lift, Panda, OSC_POSE, 96x96 eye-in-hand camera, robosuite {other['robosuite']}, "
+                  f"mujoco {other['mujoco']}")
+            print(f"tfs (contact) / robosuite frames/s: {ratio:.1f}×")
+            results["ratio_vs_robosuite"] = ratio
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2, default=float) + "\n")
+
+
+if __name__ == "__main__":
+    main()
