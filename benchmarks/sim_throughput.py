@@ -28,7 +28,6 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[var] = "1"
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import numpy as np  # noqa: E402
 
 from tfs_cli.config import load_preset  # noqa: E402
 from tfs_cli.sim import probe  # noqa: E402

@@ -45,7 +45,7 @@ def side_by_side(images: list[np.ndarray], titles: list[str], path: str | Path) 
     """Images (H, W, 3) uint8 in one row at a common height, titled, saved to `path`."""
     fig, axes = plt.subplots(1, len(images), figsize=(5 * len(images), 4),
                              gridspec_kw={"width_ratios": [im.shape[1] / im.shape[0] for im in images]})
-    for ax, image, title in zip(np.atleast_1d(axes), images, titles):
+    for ax, image, title in zip(np.atleast_1d(axes), images, titles, strict=False):
         ax.imshow(image, interpolation="nearest")
         ax.set_title(title, fontsize=10)
         ax.axis("off")
@@ -69,10 +69,10 @@ def probe_figure(results: dict, times: np.ndarray, wrench: np.ndarray, phases: l
             draw_tactile(ax, field[finger], f"{label} — {FINGER_NAMES[finger]}", vmax=vmax,
                          shear=None if delta is None else delta[finger, ..., :2])
     ax = fig.add_subplot(grid[2, :])
-    for i, (name, color) in enumerate(zip(("Fx", "Fy", "Fz"), ("tab:red", "tab:green", "tab:blue"))):
+    for i, (name, color) in enumerate(zip(("Fx", "Fy", "Fz"), ("tab:red", "tab:green", "tab:blue"), strict=False)):
         ax.plot(times, wrench[:, i], color=color, lw=0.8, label=name)
     ax2 = ax.twinx()
-    for i, (name, color) in enumerate(zip(("τx", "τy", "τz"), ("salmon", "yellowgreen", "skyblue"))):
+    for i, (name, color) in enumerate(zip(("τx", "τy", "τz"), ("salmon", "yellowgreen", "skyblue"), strict=False)):
         ax2.plot(times, wrench[:, 3 + i], color=color, lw=0.6, ls="--", label=name)
     for start, name in phases:
         ax.axvline(start, color="0.85", lw=0.6, zorder=0)

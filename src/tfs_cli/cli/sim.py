@@ -78,7 +78,7 @@ def probe(
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn()) as bar:
         task = bar.add_task("building the probe cell", total=len(steps))
         rig = experiments.Rig.build(sim_cfg, seed)
-        for (label, run), key in zip(steps, keys):
+        for (label, run), key in zip(steps, keys, strict=False):
             bar.update(task, description=label)
             if key == "controller_step":
                 rig.hold(10, *rig.home_pose, 0.085, "release")

@@ -5,9 +5,9 @@ Names in the compiled model carry the attach prefixes `arm/` and `gripper/`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
-from typing import Callable
 
 import mujoco
 import numpy as np
@@ -54,12 +54,12 @@ class Cell:
     tactile_adr: np.ndarray   # (2,) sensordata start of each tactile sensor (3 x 700 values)
 
     @classmethod
-    def build(cls, sim_cfg: dict, add_objects: Callable[[mujoco.MjSpec], None] | None = None) -> "Cell":
+    def build(cls, sim_cfg: dict, add_objects: Callable[[mujoco.MjSpec], None] | None = None) -> Cell:
         model = cell_spec(sim_cfg, add_objects).compile()
         return cls.from_model(model)
 
     @classmethod
-    def from_model(cls, model: mujoco.MjModel) -> "Cell":
+    def from_model(cls, model: mujoco.MjModel) -> Cell:
         def sensor_adr(name: str) -> int:
             return int(model.sensor_adr[model.sensor(name).id])
 

@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from tfs_cli.sim.sensors.camera import Camera
 from tfs_cli.sim.cell import Cell
 from tfs_cli.sim.controller import ImpedanceController
+from tfs_cli.sim.sensors.camera import Camera
 from tfs_cli.sim.sensors.tactile import TactileSensors
 from tfs_cli.sim.sensors.wrench import WristFT
 

@@ -56,7 +56,7 @@ class Rig:
     phases: list[str] = field(default_factory=list)
 
     @classmethod
-    def build(cls, sim_cfg: dict, seed: int = 0, wrist_camera: bool = False) -> "Rig":
+    def build(cls, sim_cfg: dict, seed: int = 0, wrist_camera: bool = False) -> Rig:
         """The probe cell; with `wrist_camera` every frame also renders the wrist RGB image."""
         cell = Cell.build(sim_cfg, add_probe_objects)
         camera = Camera(cell, sim_cfg["camera"]["width"], sim_cfg["camera"]["height"]) if wrist_camera else None
@@ -93,7 +93,7 @@ class Rig:
         frames = max(1, int(np.ceil(max(dist / speed, angle / 1.0) * 30)))
         fractions = np.arange(1, frames + 1) / frames
         rots = interpolate_rotation(start_rot, rot, fractions)
-        for f, r in zip(fractions, rots):
+        for f, r in zip(fractions, rots, strict=False):
             self.hold(1, start_pos + f * (pos - start_pos), r, width, phase)
         self.hold(settle, pos, rot, width, phase)
 

@@ -1,8 +1,9 @@
 """Offscreen RGB cameras of the cell (the wrist camera, and views for figures).
 
-One GL context per camera, made current only when another camera rendered last: re-binding a
-context on every frame (as `mujoco.Renderer` does) costs more than rendering a 96 x 96 frame on
-a CPU (Mesa llvmpipe). Creating a camera takes about 0.2 s: make one per process, not per
+One GL context per camera, bound before every frame (4 µs; another context may have been
+bound or freed since). On a CPU (Mesa llvmpipe) what costs is clearing the offscreen buffer
+and the vertex work, so each camera's buffer is exactly its image size and small images use
+coarse tessellation. Creating a camera takes about 0.1 s: make one per process, not per
 episode. Set MUJOCO_GL=egl before mujoco is imported for headless use.
 """
 
@@ -13,7 +14,6 @@ import numpy as np
 
 from tfs_cli.sim.cell import Cell
 
-_current: "Camera | None" = None
 SMALL_IMAGE = 160    # px; images up to this size use coarse tessellation of capsules and spheres
 
 
@@ -45,11 +45,11 @@ class Camera:
             glob.offwidth, glob.offheight, quality.numslices, quality.numstacks = saved
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
         self._buffer = np.empty((height, width, 3), dtype=np.uint8)
-        _make_current(self)
 
     def render(self) -> np.ndarray:
         """The current view, a new uint8 array (height, width, 3), row 0 at the top."""
-        _make_current(self)
+        self.gl.make_current()
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
         m, d = self.cell.model, self.cell.data
         mujoco.mjv_updateScene(m, d, self.option, None, self.camera, mujoco.mjtCatBit.mjCAT_ALL, self.scene)
         mujoco.mjr_render(self.rect, self.scene, self.context)
@@ -57,16 +57,5 @@ class Camera:
         return self._buffer[::-1].copy()
 
     def close(self) -> None:
-        global _current
-        if _current is self:
-            _current = None
         self.context.free()
         self.gl.free()
-
-
-def _make_current(camera: Camera) -> None:
-    global _current
-    if _current is not camera:
-        camera.gl.make_current()
-        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, camera.context)
-        _current = camera
