@@ -45,3 +45,40 @@ def test_other_nested_rates(sim_cfg, rates):
     cfg["rates"] = dict(zip(("physics_hz", "wrench_hz", "frame_hz"), rates, strict=True))
     arrays = record(cfg, 0, frames=6, camera=False)
     assert len(arrays["time/wrench"]) == 6 * rates[1] // rates[2]
+
+
+def test_wrench_samples_are_the_dynamics_at_their_timestamps(sim_cfg):
+    """Each wrench sample equals the F/T model evaluated on the state at its own timestamp."""
+    import copy
+
+    import mujoco
+
+    from tfs_cli.sim import probe
+
+    cfg = copy.deepcopy(sim_cfg)
+    cfg["wrench"].update(force_noise=0.0, torque_noise=0.0)
+    rig = probe.Rig.build(cfg)
+    pos, rot = rig.home_pose
+    rig.set_grip_force(10.0)
+    rig.hold(10, pos, rot, 0.0, "grip")
+    loop, m, d = rig.loop, rig.cell.model, rig.cell.data
+    d.ctrl[m.actuator("stage").id] = 0.003                 # the post starts moving: a changing load
+    loop.observe()
+    seen = {}
+    original_step = mujoco.mj_step
+
+    def spy(model, data):                                  # record the wrench each step starts from
+        mujoco.mj_forward(model, data)
+        seen[round(data.time * 600)] = loop.ft.true_wrench()
+        original_step(model, data)
+
+    loop_module = __import__("tfs_cli.sim.loop", fromlist=["mujoco"])
+    loop_module.mujoco.mj_step, saved = spy, original_step
+    try:
+        frame = loop.advance(pos, rot, 0.0)
+    finally:
+        loop_module.mujoco.mj_step = saved
+    for j in range(1, 4):
+        expected = seen[round(frame.wrench_time[j] * 600)]
+        np.testing.assert_allclose(frame.wrench[j], expected, rtol=1e-3, atol=1e-4)
+    assert np.ptp(frame.wrench[:, :3], axis=0).max() > 1e-3     # the load does change within the frame

@@ -129,7 +129,7 @@ def test_traction_carries_the_load_and_caps_at_friction(sensors):
     depth = np.zeros((2, ROWS * COLS))
     patch = np.zeros((ROWS, COLS))
     patch[10:25, 5:15] = 1.0
-    depth[:] = patch.ravel()
+    depth[:] = patch.ravel() / patch.sum()         # pressure weights
     f_t = np.array([[0.5, -0.2], [0.0, 0.0]])
     m_z = np.array([0.0, 2e-3])
     t = sensors._traction(depth, f_t, m_z, np.array([10.0, 10.0]))
@@ -152,3 +152,23 @@ def test_gel_lag_and_latency(sim_cfg):
     alpha = 1 - np.exp(-1 / (30 * 0.05))
     expected = [0.0, 0.0] + [1 - (1 - alpha) ** k for k in range(1, 5)]
     np.testing.assert_allclose(out, expected, rtol=1e-6)
+
+
+def test_normal_field_follows_force_not_contact_softness(sim_cfg):
+    """MuJoCo's soft-contact penetration at a given force depends on the bodies involved (here
+    about 3x between a post fixed across the grip and a free block); the gel's field must not."""
+    from tfs_cli.sim import probe
+
+    rig = probe.Rig.build(sim_cfg)
+    rig.set_grip_force(10.0)
+    post = rig.hold(25, *rig.home_pose, 0.0, "squeeze post")[-5:]
+    post_depth = rig.cell.data.sensordata[rig.cell.tactile_adr[0]: rig.cell.tactile_adr[0] + ROWS * COLS].sum()
+    rig.hold(10, *rig.home_pose, 0.085, "release")
+    grasp_z = probe.PUCK_POS[2] + probe.PUCK_HALF[2] - 0.01
+    rig.travel(probe.PUCK_POS[:2], grasp_z, 0.085, "to block")
+    block = rig.hold(25, np.array([*probe.PUCK_POS[:2], grasp_z]), rig.home_rot, 0.0, "squeeze block")[-5:]
+    block_depth = rig.cell.data.sensordata[rig.cell.tactile_adr[0]: rig.cell.tactile_adr[0] + ROWS * COLS].sum()
+    assert block_depth > 1.5 * post_depth                       # the raw penetration differs
+    sums = [np.mean([f.tactile[..., 2].sum() for f in frames]) for frames in (post, block)]
+    assert sums[0] > 100
+    np.testing.assert_allclose(sums[0], sums[1], rtol=0.05)

@@ -123,14 +123,17 @@ class EpisodeLoop:
         if width is not None:
             d.ctrl[self.cell.gripper_act] = width
         self.controller.set_target(target_pos, target_rot)
-        samples, times = [frame.wrench[0]], [frame.wrench_time[0]]
+        per_frame = self.steps_per_frame // self.steps_per_wrench
+        wrench = np.empty((per_frame, 6), dtype=np.float32)
+        wrench[0] = frame.wrench[0]
+        apply, step_physics, sample = self.controller.apply, mujoco.mj_step, self.ft.sample
         for step in range(self.steps_per_frame):
-            self.controller.apply()
-            mujoco.mj_step(m, d)
+            apply()
+            step_physics(m, d)                 # evaluates the dynamics at t_k + step·dt, then integrates
             if step and step % self.steps_per_wrench == 0:
-                samples.append(self.ft.sample())
-                times.append(d.time - m.opt.timestep)
-        frame.wrench, frame.wrench_time = np.stack(samples), np.array(times)
+                wrench[step // self.steps_per_wrench] = sample()
+        frame.wrench = wrench
+        frame.wrench_time = frame.time + np.arange(per_frame) * (self.steps_per_wrench * m.opt.timestep)
         self._pending = None
         self.frame_index += 1
         return frame

@@ -4,15 +4,17 @@ Pad frame (same sensor mounted on both fingers): x across the pad (22 mm, column
 the finger toward the gripper base (37.5 mm, rows), z into the gel. Row i, column j of the
 field is taxel (i, j) of MuJoCo's 35 x 20 plate.
 
-Per frame, from the contact state:
-  normal     dz_ij = g_n · d_ij, with d the penetration depth (mm) MuJoCo's tactile sensor reports;
-  lateral    (dx, dy)_lat = −g_l ∇φ, with −∇²φ = d, φ = 0 on the border (the gel bulges outward
-             from an indentation); solved once as a dense linear operator;
-  shear      (dx, dy)_sh = c_s · t_ij / A, with t the tangential traction of a Winkler
-             foundation that carries the pad's measured tangential force F_t and twisting
-             moment M_z (pressure weights w = d):
-                 t_ij = w_ij [F_t / Σw + M_z ẑ × r_ij / Σ w|r|²],
-             capped at the local Coulomb limit μ p_ij (slipping taxels), A the taxel area;
+Per frame, from the contact state (a Winkler foundation: pressure proportional to the local
+indentation, so MuJoCo's penetration depth d gives where the pad is pressed, and the contact
+force gives how hard, independent of the touching object's mass):
+  pressure   p_ij = F_n · w_ij / A, w = d / Σd, F_n the pad's normal contact force, A the taxel area;
+  normal     dz_ij = c_n · p_ij;
+  lateral    (dx, dy)_lat = −g_l ∇φ, with −∇²φ = dz, φ = 0 on the border (the gel bulges outward
+             from an indentation); solved in the discrete sine basis, factored once;
+  shear      (dx, dy)_sh = c_s · t_ij / A, with t the tangential traction carrying the pad's
+             measured tangential force F_t and twisting moment M_z about the pressure centre c:
+                 t_ij = w_ij [F_t + M_z ẑ × r_ij / Σ w|r|²],  r = x − c,
+             capped at the local Coulomb limit μ p_ij A (slipping taxels);
   spreading  a Gaussian kernel (elastic coupling of neighbouring markers);
 then a first-order elastomer response (time constant τ), a fixed latency of L frames, and
 white noise. Shear therefore points where the contacting surface drags the gel: an object
@@ -154,24 +156,27 @@ class TactileSensors:
         if not depth.any():
             return field
         loads, moments = self._pad_loads()
-        field[..., :2] = -cfg["lateral_gain"] * self.gradient(depth.reshape(2, ROWS, COLS))
-        shear = self._traction(depth, loads[:, :2], moments[:, 2], np.maximum(loads[:, 2], 0.0))
+        normal = np.maximum(loads[:, 2], 0.0)                               # N pressing into each gel
+        total = depth.sum(1, keepdims=True)
+        weights = depth / np.where(total > 0, total, 1.0)
+        dz = (cfg["normal_compliance"] / self.taxel_area) * normal[:, None] * weights
+        field[..., 2] = dz.reshape(2, ROWS, COLS)
+        field[..., :2] = -cfg["lateral_gain"] * self.gradient(field[..., 2])
+        shear = self._traction(weights, loads[:, :2], moments[:, 2], normal)
         field[..., :2] += (cfg["shear_compliance"] / self.taxel_area) * shear.reshape(2, ROWS, COLS, 2)
-        field[..., 2] = cfg["normal_gain"] * depth.reshape(2, ROWS, COLS)
         if cfg["spread"] > 0:          # both fingers' six channels in one pass
             stacked = field.transpose(1, 2, 0, 3).reshape(ROWS, COLS, 6)
             blurred = cv2.GaussianBlur(stacked, (0, 0), cfg["spread"], borderType=cv2.BORDER_CONSTANT)
             field = blurred.reshape(ROWS, COLS, 2, 3).transpose(2, 0, 1, 3)
         return field
 
-    def _traction(self, depth: np.ndarray, f_t: np.ndarray, m_z: np.ndarray, f_n: np.ndarray) -> np.ndarray:
+    def _traction(self, w: np.ndarray, f_t: np.ndarray, m_z: np.ndarray, f_n: np.ndarray) -> np.ndarray:
         """Tangential traction per taxel (2, 700, 2) N, Winkler-distributed and Coulomb-capped.
 
-        `depth` (2, 700) mm weights the pressure; f_t (2, 2) N and m_z (2,) N·m (about each pad
-        centre) are the pad-frame tangential forces and twisting moments; f_n (2,) N the normal forces.
+        `w` (2, 700) are the pressure weights (each row sums to 1, or is 0 without contact);
+        f_t (2, 2) N and m_z (2,) N·m (about each pad centre) are the pad-frame tangential forces
+        and twisting moments; f_n (2,) N the normal forces.
         """
-        total = depth.sum(1, keepdims=True)
-        w = depth / np.where(total > 0, total, 1.0)                         # (2, 700), rows sum to 1 or 0
         xy = self.taxel_xy_m                                                 # (2, 700, 2) m
         c = np.einsum("fk,fkj->fj", w, xy)                                   # pressure centres (2, 2)
         r = xy - c[:, None]
