@@ -51,9 +51,13 @@ class Timed:
             self.total += time.perf_counter() - start
 
 
-def run_contact(sim_cfg: dict) -> dict:
-    rig = probe.Rig.build(sim_cfg, wrist_camera=True)
+def run_contact(sim_cfg: dict, camera: bool = True) -> dict:
+    rig = probe.Rig.build(sim_cfg, wrist_camera=camera)
     return _timed(rig, lambda: probe.run_probe_on(rig))
+
+
+def run_contact_no_camera(sim_cfg: dict) -> dict:
+    return run_contact(sim_cfg, camera=False)
 
 
 def run_free(sim_cfg: dict) -> dict:
@@ -69,8 +73,9 @@ def run_free(sim_cfg: dict) -> dict:
 
 def _timed(rig: probe.Rig, work) -> dict:
     loop = rig.loop
-    parts = {"tactile": Timed(loop.tactile, "sample"), "rendering": Timed(loop.camera, "render"),
-             "wrench": Timed(loop.ft, "sample")}
+    parts = {"tactile": Timed(loop.tactile, "sample"), "wrench": Timed(loop.ft, "sample")}
+    if loop.camera is not None:
+        parts["rendering"] = Timed(loop.camera, "render")
     start_frames = len(rig.frames)
     start = time.perf_counter()
     work()
@@ -78,18 +83,19 @@ def _timed(rig: probe.Rig, work) -> dict:
     frames = len(rig.frames) - start_frames
     split = {name: part.total for name, part in parts.items()}
     split["physics+control"] = wall - sum(split.values())
+    split.setdefault("rendering", 0.0)
     return {"frames": frames, "seconds": wall, "fps": frames / wall,
             "split": {k: v / wall for k, v in split.items()}}
 
 
-def peer() -> dict | None:
+def peer(camera: bool = True) -> dict | None:
     setup = subprocess.run(["bash", str(ROOT / "benchmarks/peers/setup_robosuite.sh")], capture_output=True, text=True)
     if setup.returncode != 0:
         print(setup.stderr.strip() or "robosuite peer unavailable", file=sys.stderr)
         return None
+    args = ["--frames", "300"] + (["--camera-size", "96"] if camera else ["--no-camera"])
     run = subprocess.run([str(ROOT / ".venv-robosuite/bin/python"), str(ROOT / "benchmarks/peers/robosuite_lift.py"),
-                          "--frames", "300", "--camera-size", "96"], capture_output=True, text=True,
-                         env={**os.environ, "MUJOCO_GL": "egl"})
+                          *args], capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"})
     if run.returncode != 0:
         print(f"robosuite peer failed: {run.stderr.strip().splitlines()[-1:]}", file=sys.stderr)
         return None
@@ -106,27 +112,30 @@ def main() -> None:
     sim_cfg = load_preset(args.preset)["sim"]
     frame_hz = sim_cfg["rates"]["frame_hz"]
     results = {}
-    for name, run in (("contact", run_contact), ("free", run_free)):
+    for name, run in (("contact", run_contact), ("free", run_free), ("contact, no camera", run_contact_no_camera)):
         runs = [run(sim_cfg) for _ in range(args.repeats)]
         best = sorted(runs, key=lambda r: r["fps"])[len(runs) // 2]
         results[name] = {**best, "fps_runs": [round(r["fps"], 1) for r in runs],
                          "fps_median": statistics.median(r["fps"] for r in runs)}
-    print(f"{'workload':<10} {'frames':>7} {'frames/s':>9} {'× real time':>12}   split (physics+control / tactile / wrench / rendering)")
+    print(f"{'workload':<20} {'frames':>7} {'frames/s':>9} {'× real time':>12}   split (physics+control / tactile / wrench / rendering)")
     for name, r in results.items():
         s = r["split"]
-        print(f"{name:<10} {r['frames']:>7} {r['fps_median']:>9.0f} {r['fps_median'] / frame_hz:>12.1f}   "
+        print(f"{name:<20} {r['frames']:>7} {r['fps_median']:>9.0f} {r['fps_median'] / frame_hz:>12.1f}   "
               f"{100 * s['physics+control']:.0f}% / {100 * s['tactile']:.0f}% / {100 * s['wrench']:.0f}% / "
               f"{100 * s['rendering']:.0f}%")
     if not args.no_peer:
-        other = peer()
-        if other is not None:
-            results["robosuite"] = other
-            ratio = results["contact"]["fps_median"] / other["fps"]
-            print(f"{'robosuite':<10} {other['frames']:>7} {other['fps']:>9.1f} {other['fps'] / other['control_hz']:>12.1f}"
-                  f"   Lift, Panda, OSC_POSE, 96x96 eye-in-hand camera, robosuite {other['robosuite']}, "
-                  f"mujoco {other['mujoco']}")
-            print(f"tfs (contact) / robosuite frames/s: {ratio:.1f}×")
-            results["ratio_vs_robosuite"] = ratio
+        for camera, ours in ((True, "contact"), (False, "contact, no camera")):
+            other = peer(camera)
+            if other is None:
+                break
+            label = "robosuite" if camera else "robosuite, no camera"
+            results[label] = other
+            ratio = results[ours]["fps_median"] / other["fps"]
+            print(f"{label:<20} {other['frames']:>7} {other['fps']:>9.1f} {other['fps'] / other['control_hz']:>12.1f}"
+                  f"   Lift, Panda, OSC_POSE, {'96x96 eye-in-hand camera' if camera else 'no camera'}, "
+                  f"robosuite {other['robosuite']}, mujoco {other['mujoco']}")
+            print(f"  tfs ({ours}) / {label} frames/s: {ratio:.1f}x")
+            results[f"ratio {ours} / {label}"] = ratio
     if args.json:
         args.json.write_text(json.dumps(results, indent=2, default=float) + "\n")
 
