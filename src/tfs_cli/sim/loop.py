@@ -90,6 +90,12 @@ class EpisodeLoop:
         self.frame_index = 0
         self._pending = None
 
+    def restart_clock(self) -> None:
+        """Make the current instant t = 0, frame 0 (after an unrecorded lead-in)."""
+        self.cell.data.time = 0.0
+        self.frame_index = 0
+        self._pending = None
+
     def observe(self) -> Frame:
         """Evaluate the dynamics at t_k with sensors on and return frame k (wrench filled by advance)."""
         m, d = self.cell.model, self.cell.data

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 
 
@@ -10,3 +11,10 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
     bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
     return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], -1)
+
+
+def mat_to_quat(rot: np.ndarray) -> list[float]:
+    """Rotation matrix (3, 3) → unit quaternion [w, x, y, z]."""
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.asarray(rot, dtype=float).ravel())
+    return quat.tolist()

@@ -1,0 +1,1 @@
+"""Scripted experts: privileged-state demonstrators for each task."""

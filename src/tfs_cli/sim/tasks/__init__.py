@@ -1,0 +1,1 @@
+"""Task classes: scenes, randomisation, scoring and perturbations read from tasks/*.yaml."""

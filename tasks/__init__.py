@@ -1,0 +1,1 @@
+"""Task specs (YAML), shipped as package data."""
