@@ -31,6 +31,6 @@ scoring:
 expert:
   force: 1.5                      # N pressing the card onto the slot floor
   speed: 0.04                     # m/s along the slot
-  force_gain: 0.0006
+  force_gain: 0.0006              # m per N of force error per frame
   reaction_delay: 0.2
 perturbation: null

@@ -33,6 +33,6 @@ scoring:
 expert:
   force: 6.0                      # N, normal force the demonstrator holds
   speed: 0.025                    # m/s along the arc
-  force_gain: 0.0006              # m/s per N of force error (integral force control)
+  force_gain: 0.0006              # m per N of force error per frame (integral force control)
   reaction_delay: 0.2             # s, how stale the demonstrator's view of the vase pose is
 perturbation: null

@@ -1,0 +1,72 @@
+"""Record one expert episode of a task setting: the recorder a `tfs collect` worker runs."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tfs_cli import __version__
+from tfs_cli.data.episode import ACTION_ABS_NAMES, ACTION_NAMES, SCHEMA_VERSION, Episode
+from tfs_cli.sim.cell import Cell
+from tfs_cli.sim.controller import rotation_error
+from tfs_cli.sim.loop import STATE_NAMES, EpisodeLoop, Recording
+from tfs_cli.sim.sensors.camera import Camera
+from tfs_cli.sim.tasks.registry import make_expert, make_task
+
+
+class Recorder:
+    """Records episodes of one task setting; keeps one wrist camera (GL context) across them."""
+
+    def __init__(self, spec: dict, sim_cfg: dict, rgb: bool = True):
+        self.spec, self.sim_cfg, self.rgb = spec, sim_cfg, rgb
+        self.camera: Camera | None = None
+
+    def record(self, seed: int) -> Episode:
+        """Run the scripted expert on the episode drawn for `seed` until it finishes or times out."""
+        sim_cfg = self.sim_cfg
+        frame_hz = sim_cfg["rates"]["frame_hz"]
+        task = make_task(self.spec, seed)
+        cell = Cell.build(sim_cfg, task.add_objects)
+        task.bind(cell)
+        if self.rgb:
+            if self.camera is None:
+                self.camera = Camera(cell, sim_cfg["camera"]["width"], sim_cfg["camera"]["height"])
+            else:
+                self.camera.use(cell)
+        loop = EpisodeLoop(cell, sim_cfg, seed=seed, camera=self.camera if self.rgb else None)
+        task.reset(loop)
+        expert = make_expert(task, frame_hz)
+        recording = Recording()
+        actions, targets, poses, progress, stages = [], [], [], [], []
+        for _ in range(task.horizon_frames):
+            task.before_frame(loop)
+            frame = loop.observe()
+            pos, rot, width = expert.act(frame)
+            tcp_pos = frame.state[:3].astype(float)
+            tcp_rot = cell.data.site_xmat[cell.tcp_site].reshape(3, 3).copy()
+            actions.append(np.r_[pos - tcp_pos, rotation_error(tcp_rot, rot), width])
+            targets.append(np.r_[pos, rot[:, 0], rot[:, 1], width])
+            poses.append(task.object_poses())
+            loop.advance(pos, rot, width)
+            task.after_frame(loop)
+            recording.frames.append(frame)
+            progress.append(task.score)
+            stages.append(task.stage)
+            if expert.done:
+                break
+        arrays = recording.stack()
+        arrays.update({"action": np.array(actions), "action_abs": np.array(targets),
+                       "privileged/object_poses": np.array(poses), "privileged/progress": np.array(progress),
+                       "privileged/stage": np.array(stages)})
+        attrs = {
+            "schema_version": SCHEMA_VERSION, "tfs_version": __version__, "task": self.spec["name"],
+            "task_type": self.spec["type"], "setting": self.spec["setting"], "seed": seed,
+            "success": bool(task.success), "score": float(task.score), "stage": int(task.stage),
+            "events": [e.as_dict() for e in task.events], "frame_hz": frame_hz,
+            "wrench_hz": sim_cfg["rates"]["wrench_hz"], "frames": len(recording.frames),
+            "duration_s": len(recording.frames) / frame_hz, "sim": sim_cfg, "task_params": task.params,
+            "expert_finished": bool(expert.done),
+        }
+        names = {"obs/state": list(STATE_NAMES), "action": ACTION_NAMES, "action_abs": ACTION_ABS_NAMES,
+                 "privileged/object_poses": task.object_names,
+                 "obs/wrench": ["fx", "fy", "fz", "tx", "ty", "tz"]}
+        return Episode(arrays, attrs, names)
