@@ -7,10 +7,10 @@ title: Vase Wiping
 setting: nominal
 horizon_s: 24.0
 vase:
-  radius: {uniform: [0.10, 0.12]}          # the vase body is a horizontal cylinder (axis along y)
+  radius: {uniform: [0.10, 0.12]}          # the vase body is a horizontal cylinder (axis along x)
   length: 0.16
-  x: {uniform: [0.46, 0.50]}
-  y: {uniform: [-0.04, 0.04]}
+  x: {uniform: [0.42, 0.48]}
+  y: {uniform: [-0.03, 0.03]}
   mass: 1.5
   friction: 0.6
 path:

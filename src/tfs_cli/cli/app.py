@@ -11,7 +11,7 @@ import typer  # noqa: E402
 from rich.console import Console  # noqa: E402
 
 from tfs_cli import __version__  # noqa: E402
-from tfs_cli.cli import doctor, sim  # noqa: E402
+from tfs_cli.cli import collect, doctor, sim  # noqa: E402
 from tfs_cli.errors import TfsError  # noqa: E402
 
 app = typer.Typer(
@@ -23,6 +23,8 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 app.add_typer(sim.app, name="sim", help="The simulated cell: render it, probe its sensors.")
+app.command("collect", help="Record scripted-expert episodes of a task into HDF5 files.")(collect.collect)
+app.command("tasks", help="List the task settings.")(collect.tasks)
 app.command("doctor", help="Check Python, torch, MuJoCo, rendering, CPU threads and GPUs.")(doctor.doctor)
 
 

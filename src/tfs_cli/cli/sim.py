@@ -24,12 +24,14 @@ def _out_file(out: Path, suffixes: tuple[str, ...]) -> Path:
     return out
 
 
-@app.command("render", help="Render the cell: a third-person view beside the wrist camera.")
+@app.command("render", help="Render the cell or a task scene: a third-person view beside the wrist camera.")
 def render(
     out: Path = typer.Option(Path("cell.png"), "--out", help="Image to write (.png or .pdf)."),
     preset: str = PRESET,
     overrides: list[str] = OVERRIDES,
     settle_frames: int = typer.Option(15, "--settle-frames", min=0, help="Frames simulated before the picture."),
+    task: str = typer.Option(None, "--task", help="Render a task scene (see `tfs tasks`) instead of the probe rig."),
+    seed: int = SEED,
 ) -> None:
     from tfs_cli.plots import side_by_side
     from tfs_cli.sim.cell import Cell
@@ -40,11 +42,21 @@ def render(
     out = _out_file(out, (".png", ".pdf"))
     cfg = load_preset(preset, overrides or [])
     sim_cfg, view = cfg["sim"], cfg["render"]
-    cell = Cell.build(sim_cfg, add_probe_objects)
-    loop = EpisodeLoop(cell, sim_cfg)
-    loop.reset()
-    pos, rot = cell.tcp_pose()
-    loop.hold(settle_frames, pos, rot, 0.085)
+    if task is None:
+        cell = Cell.build(sim_cfg, add_probe_objects)
+        loop = EpisodeLoop(cell, sim_cfg)
+        loop.reset()
+        pos, rot = cell.tcp_pose()
+        loop.hold(settle_frames, pos, rot, 0.085)
+    else:
+        from tfs_cli.sim.tasks.registry import make_task
+        from tfs_cli.sim.tasks.spec import load_task_spec
+
+        scene = make_task(load_task_spec(task), seed)
+        cell = Cell.build(sim_cfg, scene.add_objects)
+        scene.bind(cell)
+        loop = EpisodeLoop(cell, sim_cfg, seed=seed)
+        scene.reset(loop)              # the episode's first frame: tool in the grasp at the start pose
     overview = Camera(cell, view["width"], view["height"], camera="overview", skybox=True)
     wrist = Camera(cell, sim_cfg["camera"]["width"], sim_cfg["camera"]["height"])
     images = [overview.render(), wrist.render()]

@@ -1,7 +1,7 @@
 """Scripted demonstrator for Vase Wiping: the sweep expert on the vase's arc.
 
 It tracks the vase centre (delayed) and keeps the sponge normal to the arc at the path
-coordinate s (arc length from the start).
+coordinate s (arc length from the start), sweeping a little past both ends.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from tfs_cli.sim.tasks.wiping import Wiping
 
 class WipingExpert(SweepExpert):
     task: Wiping
+    overshoot = 0.006         # m of arc past each end: the contact point trails the tool under friction
 
     def view(self) -> np.ndarray:
         return self.task.vase_centre()

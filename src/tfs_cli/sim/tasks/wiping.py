@@ -1,9 +1,11 @@
 """Vase Wiping (`wiping`) and its height perturbation (`wiping_p`).
 
-The vase is a horizontal cylinder (axis along world y) of radius R on a platform that a stiff
-vertical servo holds (and, in `wiping_p`, moves). The marked path is the arc of its top from
-−θ to +θ about the vertical; its coordinate is the arc length s = R (φ + θ), with φ the angle
-of the sponge's contact point from the top. A bin of the path is wiped when the sponge
+The vase is a horizontal cylinder (axis along world x, pointing away from the robot) of radius
+R on a platform that a stiff vertical servo holds (and, in `wiping_p`, moves). The marked path
+is the arc of its top from −θ to +θ about the vertical, across the robot's reach (the tool tilts
+about world x, which the arm's base joint serves well; tilting about y near the far end of
+the arc drove the arm into its elbow singularity); its coordinate is the arc length
+s = R (φ + θ), with φ the angle of the sponge's contact point from the top (positive toward −y). A bin of the path is wiped when the sponge
 crosses it with a sponge–vase normal force inside `scoring.force_band`. Because the arc drops
 R(1 − cos θ) (≈ 1.7 cm) from its top to its ends, a wipe at fixed height loses contact or
 presses far out of the band: contact has to be regulated.
@@ -20,13 +22,18 @@ from tfs_cli.sim.tasks.base import Event, Task, place_in_grasp, settle_to
 from tfs_cli.sim.tasks.coverage import PathCoverage
 
 BOX, CYLINDER = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER
-AXIS_Y = [0.70710678, 0.70710678, 0.0, 0.0]            # turns a cylinder's z axis onto world y
+AXIS_X = [0.70710678, 0.0, 0.70710678, 0.0]            # turns a cylinder's z axis onto world x
 MARKS = 12                                              # painted segments that show the path
 
 
-def rot_y(angle: float) -> np.ndarray:
+def rot_x(angle: float) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def arc_normal(phi: float) -> np.ndarray:
+    """Outward normal of the vase at angle `phi` from its top; rot_x(phi) turns the tool's axis onto −normal."""
+    return np.array([0.0, -np.sin(phi), np.cos(phi)])
 
 
 class Wiping(Task):
@@ -38,14 +45,13 @@ class Wiping(Task):
         platform = spec.worldbody.add_body(name="vase", pos=[vase["x"], vase["y"], radius + 0.002], gravcomp=1.0)
         platform.add_joint(name="platform", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1], range=[-0.05, 0.05],
                            damping=50.0)
-        platform.add_geom(name="vase", type=CYLINDER, size=[radius, vase["length"] / 2, 0], quat=AXIS_Y,
+        platform.add_geom(name="vase", type=CYLINDER, size=[radius, vase["length"] / 2, 0], quat=AXIS_X,
                           mass=vase["mass"], rgba=[0.72, 0.8, 0.9, 1], friction=[vase["friction"], 0.005, 0.0001])
         half = np.deg2rad(self.params["path"]["half_angle"])
         for i, phi in enumerate(np.linspace(-half, half, MARKS)):
             platform.add_geom(name=f"mark{i}", type=BOX, contype=0, conaffinity=0, group=0,
-                              size=[radius * half / MARKS, 0.004, 0.0005], rgba=[0.95, 0.75, 0.1, 1],
-                              pos=[radius * np.sin(phi), 0, radius * np.cos(phi)],
-                              quat=mat_to_quat(rot_y(phi)), mass=0.0)
+                              size=[0.004, radius * half / MARKS, 0.0005], rgba=[0.95, 0.75, 0.1, 1],
+                              pos=radius * arc_normal(phi), quat=mat_to_quat(rot_x(phi)), mass=0.0)
         actuator = spec.add_actuator(name="platform", target="platform", trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_position(kp=50000.0, kv=3000.0)
         body = spec.worldbody.add_body(name="tool", pos=[0, 0, 0.6])
@@ -78,13 +84,13 @@ class Wiping(Task):
     def surface(self, phi: float, centre: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Point (3,) m and outward normal (3,) of the arc at angle `phi` (rad) from the top."""
         centre = self.vase_centre() if centre is None else centre
-        normal = np.array([np.sin(phi), 0.0, np.cos(phi)])
+        normal = arc_normal(phi)
         return centre + self.radius * normal, normal
 
     def tool_pose(self, phi: float, depth: float, centre: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """TCP target with the sponge normal to the arc at `phi`, pressed `depth` m into it."""
         point, normal = self.surface(phi, centre)
-        return point + normal * (self.tool_length - depth), rot_y(phi) @ self.home_rot
+        return point + normal * (self.tool_length - depth), rot_x(phi) @ self.home_rot
 
     # --- episode -----------------------------------------------------------------------------
     def reset(self, loop: EpisodeLoop) -> None:
@@ -150,7 +156,7 @@ class Wiping(Task):
         if total <= 1e-6:
             return 0.0, None
         rel = weighted / total - self.vase_centre()
-        return float(total), float(np.arctan2(rel[0], rel[2]))
+        return float(total), float(np.arctan2(-rel[1], rel[2]))
 
     @property
     def score(self) -> float:

@@ -1,0 +1,107 @@
+"""A short expert episode per task setting, scoring and determinism."""
+
+import numpy as np
+import pytest
+
+from tfs_cli.sim.cell import Cell
+from tfs_cli.sim.episode import Recorder
+from tfs_cli.sim.loop import EpisodeLoop
+from tfs_cli.sim.tasks.registry import make_task
+from tfs_cli.sim.tasks.spec import load_task_spec, sample, task_names
+
+
+@pytest.fixture(scope="module")
+def episodes(sim_cfg):
+    """One recorded expert episode (seed 1, no RGB) per shipped task setting."""
+    return {name: Recorder(load_task_spec(name), sim_cfg, rgb=False).record(1) for name in task_names()}
+
+
+def test_every_setting_is_shipped():
+    assert set(task_names()) >= {"wiping", "wiping_p", "swiping", "swiping_p"}
+
+
+@pytest.mark.parametrize("name", ["wiping", "wiping_p", "swiping", "swiping_p"])
+def test_expert_episode_completes(episodes, name):
+    episode = episodes[name]
+    attrs = episode.attrs
+    assert attrs["success"] and attrs["score"] == 1.0 and attrs["expert_finished"]
+    progress = episode.arrays["privileged/progress"]
+    assert progress[0] == 0.0 and progress[-1] == 1.0 and np.all(np.diff(progress) >= 0)
+    assert episode.arrays["obs/wrench"].shape[0] == 4 * episode.frames
+    if name.endswith("_p"):
+        (event,) = attrs["events"]
+        assert event["type"] == ("height" if name == "wiping_p" else "angle")
+        assert 0.0 < event["time"] < attrs["duration_s"] and event["recovery_time"] is not None
+        low, high = (0.01, 0.03) if name == "wiping_p" else (5.0, 15.0)
+        assert low <= abs(event["magnitude"]) <= high
+    else:
+        assert attrs["events"] == []
+
+
+def test_wiping_keeps_force_in_band_and_contacts_the_vase(sim_cfg):
+    """The expert regulates force; the tactile field sees the held tool the whole time."""
+    task = make_task(load_task_spec("wiping"), 2)
+    cell = Cell.build(sim_cfg, task.add_objects)
+    task.bind(cell)
+    loop = EpisodeLoop(cell, sim_cfg, seed=2)
+    task.reset(loop)
+    from tfs_cli.sim.tasks.registry import make_expert
+
+    expert, forces, grip = make_expert(task, 30), [], []
+    while not expert.done:
+        task.before_frame(loop)
+        frame = loop.observe()
+        loop.advance(*expert.act(frame))
+        task.after_frame(loop)
+        grip.append(frame.tactile[..., 2].sum())
+        if expert.phase == "sweep":
+            forces.append(task.contact_force)
+    lo, hi = task.params["scoring"]["force_band"]
+    assert np.mean([lo <= f <= hi for f in forces[10:]]) > 0.95
+    assert min(grip) > 50                    # the handle never leaves the pads
+
+
+def test_a_fixed_height_wipe_fails(sim_cfg):
+    """Without force regulation the vase's curvature breaks the band: a straight, level sweep
+    that presses correctly at the top of the arc misses most of the path."""
+    task = make_task(load_task_spec("wiping"), 0)
+    cell = Cell.build(sim_cfg, task.add_objects)
+    task.bind(cell)
+    loop = EpisodeLoop(cell, sim_cfg, seed=0)
+    task.reset(loop)
+    top, rot = task.tool_pose(0.0, 0.006)    # about 4 N at the top with the sponge level
+    half = task.half_angle
+    for x in np.linspace(-1.0, 1.0, 240) * task.radius * np.sin(half):
+        task.before_frame(loop)
+        loop.observe()
+        loop.advance(top + [x, 0.0, 0.0], rot, 0.0)
+        task.after_frame(loop)
+    assert task.score < 0.6
+
+
+def test_same_seed_same_episode(sim_cfg):
+    spec = load_task_spec("swiping")
+    first = Recorder(spec, sim_cfg, rgb=True).record(5)
+    again = Recorder(spec, sim_cfg, rgb=True).record(5)
+    other = Recorder(spec, sim_cfg, rgb=False).record(6)
+    for key in first.arrays:
+        np.testing.assert_array_equal(first.arrays[key], again.arrays[key], err_msg=key)
+    assert first.attrs["task_params"] == again.attrs["task_params"] != other.attrs["task_params"]
+
+
+def test_randomisation_follows_the_yaml_ranges():
+    spec = load_task_spec("wiping")
+    radii = [sample(spec, np.random.default_rng(s))["vase"]["radius"] for s in range(50)]
+    low, high = spec["vase"]["radius"]["uniform"]
+    assert low <= min(radii) < max(radii) <= high
+
+
+def test_user_task_yaml_overrides_a_shipped_one(tmp_path):
+    path = tmp_path / "narrow.yaml"
+    path.write_text("base: swiping\nreader:\n  slot_width: 0.003\n")
+    spec = load_task_spec(str(path))
+    assert spec["name"] == "narrow" and spec["reader"]["slot_width"] == 0.003 and spec["type"] == "swiping"
+    with pytest.raises(Exception, match="unknown task key"):
+        bad = tmp_path / "bad.yaml"
+        bad.write_text("base: swiping\nreader:\n  colour: red\n")
+        load_task_spec(str(bad))
