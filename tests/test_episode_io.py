@@ -51,7 +51,7 @@ def test_round_trip(tmp_path):
 
 def test_tactile_codec_error_is_half_a_count():
     field = np.random.default_rng(1).normal(0, 1, (40, 2, 35, 20, 3))
-    decoded = decode_tactile(encode_tactile(field), {"encoding": "delta-t int16", "scale_mm": TACTILE_SCALE_MM})
+    decoded = decode_tactile(encode_tactile(field), {"encoding": "delta-t zigzag uint16", "scale_mm": TACTILE_SCALE_MM})
     assert np.abs(decoded - field).max() <= TACTILE_SCALE_MM / 2 + 1e-6
 
 

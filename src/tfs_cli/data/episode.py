@@ -1,11 +1,12 @@
 """The HDF5 episode file, schema v1 (documented field by field in docs/data-format.md).
 
 One file per episode, arrays chunked along time and gzip-compressed. The tactile field is
-the one array with a codec: it is stored as int16 frame-to-frame differences of 0.003 mm
-counts (attributes `encoding = "delta-t int16"`, `scale_mm`), because the sensor noise makes
-the raw floats nearly incompressible (13 MB per 30 s) while the differences compress 9x;
-the quantisation error (uniform, std 0.0009 mm) adds 4% to the noise variance. `read_episode`
-returns it as float32 mm. Files are written under a temporary name by the caller and renamed
+the one array with a codec: it is stored as frame-to-frame differences of 0.003 mm counts,
+zigzag-mapped to uint16 (0, −1, 1, −2, … → 0, 1, 2, 3, …, so that small differences of either
+sign share a zero high byte) — attributes `encoding = "delta-t zigzag uint16"`, `scale_mm`.
+The sensor noise makes the raw floats nearly incompressible (13 MB per 30 s); the differences
+compress 12x. The quantisation error (uniform, std 0.0009 mm) adds 4% to the noise variance.
+`read_episode` returns the field as float32 mm. Files are written under a temporary name by the caller and renamed
 when complete.
 """
 
@@ -21,12 +22,12 @@ import numpy as np
 
 SCHEMA_VERSION = 1
 TACTILE_SCALE_MM = 0.003        # one stored count of the tactile field (the sensor noise std)
-TACTILE_ENCODING = "delta-t int16"
+TACTILE_ENCODING = "delta-t zigzag uint16"
 
 # array → (dtype, compression keywords); shapes are checked by `validate_arrays`
 LAYOUT: dict[str, tuple[str, dict]] = {
     "obs/rgb": ("uint8", {"compression": "gzip", "compression_opts": 6}),
-    "obs/tactile": ("int16", {"compression": "gzip", "compression_opts": 4, "shuffle": True}),
+    "obs/tactile": ("uint16", {"compression": "gzip", "compression_opts": 4, "shuffle": True}),
     "obs/wrench": ("float32", {"compression": "gzip", "compression_opts": 4, "shuffle": True}),
     "obs/state": ("float32", {"compression": "gzip", "compression_opts": 4, "shuffle": True}),
     "action": ("float32", {"compression": "gzip", "compression_opts": 4, "shuffle": True}),
@@ -95,19 +96,21 @@ def read_attrs(path: str | Path) -> dict[str, Any]:
 
 
 def encode_tactile(field_mm: np.ndarray) -> np.ndarray:
-    """float mm (T, ...) → int16 differences along time of TACTILE_SCALE_MM counts (frame 0 absolute)."""
+    """float mm (T, ...) → zigzag uint16 of the differences along time of TACTILE_SCALE_MM counts."""
     counts = np.round(np.asarray(field_mm, dtype=np.float64) / TACTILE_SCALE_MM).astype(np.int32)
     deltas = np.diff(counts, axis=0, prepend=np.zeros_like(counts[:1]))
     if np.abs(deltas).max(initial=0) > np.iinfo(np.int16).max:
-        raise ValueError("tactile field changes by more than 65 mm between frames")
-    return deltas.astype(np.int16)
+        raise ValueError("tactile field changes by more than 98 mm between frames")
+    return ((deltas << 1) ^ (deltas >> 31)).astype(np.uint16)
 
 
 def decode_tactile(stored: np.ndarray, attrs: Any) -> np.ndarray:
-    """Inverse of `encode_tactile`: cumulative sum along time, times the scale → float32 mm."""
+    """Inverse of `encode_tactile`: un-zigzag, cumulative sum along time, times the scale → float32 mm."""
     if attrs.get("encoding") != TACTILE_ENCODING:
         raise ValueError(f"unknown tactile encoding {attrs.get('encoding')!r}")
-    return (np.cumsum(stored, axis=0, dtype=np.int32) * float(attrs["scale_mm"])).astype(np.float32)
+    zigzag = stored.astype(np.int32)
+    deltas = (zigzag >> 1) ^ -(zigzag & 1)
+    return (np.cumsum(deltas, axis=0, dtype=np.int32) * float(attrs["scale_mm"])).astype(np.float32)
 
 
 def _decode(value: Any) -> Any:
