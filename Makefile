@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install test lint demo probe bench-sim clean
+.PHONY: install test lint demo probe bench-sim bench-collect bench-experts clean
 
 install: $(BIN)/tfs
 
@@ -27,6 +27,7 @@ demo: install
 	$(BIN)/tfs doctor
 	$(BIN)/tfs sim render --out out/cell.png
 	$(BIN)/tfs sim probe --out out/probe
+	$(BIN)/tfs collect --task wiping_p --episodes 4 --out out/data/wiping_p
 
 probe: install
 	$(BIN)/tfs sim probe --out out/probe
@@ -34,6 +35,15 @@ probe: install
 # throughput of the cell beside robosuite's Lift (installs robosuite in .venv-robosuite)
 bench-sim: install
 	$(BIN)/python benchmarks/sim_throughput.py --repeats 5 --json out/bench-sim.json
+
+# recording throughput and file sizes of tfs collect (RGB, 2 workers)
+bench-collect: install
+	$(BIN)/python benchmarks/collect_throughput.py --episodes 20 --workers 2 --json out/bench-collect.json
+
+# the scripted experts' success over 50 seeds per task setting (the issue's acceptance figure)
+bench-experts: install
+	rm -rf out/experts; for task in wiping wiping_p swiping swiping_p; do \
+	  $(BIN)/tfs collect --task $$task --episodes 50 --keep-failures --no-rgb --out out/experts/$$task || exit 1; done
 
 clean:
 	rm -rf out .pytest_cache .ruff_cache
