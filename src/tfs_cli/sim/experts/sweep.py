@@ -22,6 +22,38 @@ from tfs_cli.sim.loop import Frame
 from tfs_cli.sim.tasks.base import Task
 
 
+class DelayedView:
+    """What a demonstrator sees: `read()` as it was `delay` seconds ago."""
+
+    def __init__(self, read, delay: float, frame_hz: int):
+        self.read = read
+        frames = max(1, int(round(delay * frame_hz)))
+        self.seen = deque([read()] * frames, maxlen=frames)
+
+    def step(self) -> Any:
+        """The delayed value; records the current one."""
+        value = self.seen[0]
+        self.seen.append(self.read())
+        return value
+
+
+class TaredForce:
+    """Force (N) the surface pushes back along the tool axis (the sensor's −z), tared on the
+    first five frames (the tool hanging in free space)."""
+
+    def __init__(self, frames: int = 5):
+        self.samples: list[float] = []
+        self.frames = frames
+        self.bias = 0.0
+
+    def __call__(self, frame: Frame) -> float:
+        raw = float(-frame.wrench[:, 2].mean())
+        if len(self.samples) < self.frames:
+            self.samples.append(raw)
+            self.bias = float(np.mean(self.samples))
+        return raw - self.bias
+
+
 class SweepExpert:
     """act(frame) → (TCP position, TCP rotation, gripper width) for the coming frame."""
 
@@ -39,10 +71,8 @@ class SweepExpert:
         self.s = 0.0
         self.direction = 1.0
         self.depth = self.start_depth
-        self.tare: list[float] = []
-        self.bias = 0.0
-        delay = max(1, int(round(self.cfg["reaction_delay"] * frame_hz)))
-        self.seen = deque([self.view()] * delay, maxlen=delay)
+        self.seen = DelayedView(self.view, self.cfg["reaction_delay"], frame_hz)
+        self.normal_force = TaredForce()
         self.timer = 0
         self.done = False
 
@@ -60,17 +90,8 @@ class SweepExpert:
         return self.task.coverage.length
 
     # --- the shared behaviour ------------------------------------------------------------------
-    def normal_force(self, frame: Frame) -> float:
-        """Force (N) the surface pushes back along the tool axis (the sensor's −z), tared."""
-        raw = float(-frame.wrench[:, 2].mean())
-        if len(self.tare) < 5:
-            self.tare.append(raw)
-            self.bias = float(np.mean(self.tare))
-        return raw - self.bias
-
     def act(self, frame: Frame) -> tuple[np.ndarray, np.ndarray, float]:
-        view = self.seen[0]
-        self.seen.append(self.view())
+        view = self.seen.step()
         force = self.normal_force(frame)
         if self.phase == "approach":
             self.timer += 1

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 from tfs_cli.errors import TfsError
+from tfs_cli.sim.experts.locking import LockingExpert
 from tfs_cli.sim.experts.swiping import SwipingExpert
 from tfs_cli.sim.experts.wiping import WipingExpert
 from tfs_cli.sim.tasks.base import Task
+from tfs_cli.sim.tasks.locking import Locking
 from tfs_cli.sim.tasks.swiping import Swiping
 from tfs_cli.sim.tasks.wiping import Wiping
 
-TASK_TYPES = {"wiping": (Wiping, WipingExpert), "swiping": (Swiping, SwipingExpert)}
+TASK_TYPES = {"wiping": (Wiping, WipingExpert), "swiping": (Swiping, SwipingExpert),
+              "locking": (Locking, LockingExpert)}
 
 
 def make_task(spec: dict, seed: int) -> Task:
