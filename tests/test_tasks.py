@@ -17,16 +17,23 @@ def episodes(sim_cfg):
 
 
 def test_every_setting_is_shipped():
-    assert set(task_names()) >= {"wiping", "wiping_p", "swiping", "swiping_p"}
+    assert set(task_names()) >= {"wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives"}
 
 
-@pytest.mark.parametrize("name", ["wiping", "wiping_p", "swiping", "swiping_p"])
+@pytest.mark.parametrize("name", ["wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives"])
 def test_expert_episode_completes(episodes, name):
     episode = episodes[name]
     attrs = episode.attrs
     assert attrs["success"] and attrs["score"] == 1.0 and attrs["expert_finished"]
     progress = episode.arrays["privileged/progress"]
-    assert progress[0] == 0.0 and progress[-1] == 1.0 and np.all(np.diff(progress) >= 0)
+    assert progress[0] == 0.0 and progress[-1] == 1.0
+    if name != "primitives":                       # the primitives' contact fraction may dip
+        assert np.all(np.diff(progress) >= 0)
+    if name == "locking":
+        stages = episode.arrays["privileged/stage"]
+        assert attrs["stage"] == 2 and stages[0] == 0 and 1 in stages     # 50% before 100%
+    if name == "primitives":
+        assert attrs["primitive"] in ("press", "twist", "slide")
     assert episode.arrays["obs/wrench"].shape[0] == 4 * episode.frames
     if name.endswith("_p"):
         (event,) = attrs["events"]
@@ -105,3 +112,27 @@ def test_user_task_yaml_overrides_a_shipped_one(tmp_path):
         bad = tmp_path / "bad.yaml"
         bad.write_text("base: swiping\nreader:\n  colour: red\n")
         load_task_spec(str(bad))
+
+
+def test_locking_needs_the_pins_over_the_entries(sim_cfg):
+    """Pressed down 45 degrees off the entries, the pins land on the rim: stage 0, never locked."""
+    task = make_task(load_task_spec("locking"), 3)
+    cell = Cell.build(sim_cfg, task.add_objects)
+    task.bind(cell)
+    loop = EpisodeLoop(cell, sim_cfg, seed=3)
+    task.reset(loop)
+    for lift in np.linspace(0.03, -0.004, 90):
+        loop.observe()
+        loop.advance(*task.bulb_pose(np.deg2rad(45.0), lift), 0.0)
+        task.after_frame(loop)
+    for twist in np.linspace(45.0, 140.0, 60):
+        loop.observe()
+        loop.advance(*task.bulb_pose(np.deg2rad(twist), -0.004), 0.0)
+        task.after_frame(loop)
+    assert task.stage == 0 and task.score == 0.0
+
+
+def test_primitives_cover_all_three_and_label_them():
+    spec = load_task_spec("primitives")
+    drawn = {make_task(spec, seed).primitive for seed in range(30)}
+    assert drawn == {"press", "twist", "slide"}

@@ -29,13 +29,13 @@
     <body name="ft" childclass="gripper">
       <geom name="ft_housing" type="cylinder" fromto="0 0 0 0 0 0.035" size="0.04" mass="0.25"
             rgba="0.6 0.6 0.62 1"/>
-      <site name="ft" pos="0 0 0"/>
+      <site name="ft" pos="0 0 0" group="4"/>
       <body name="gripper_base" pos="0 0 0.035">
         <geom name="housing" type="box" pos="0 0 0.045" size="0.02 0.045 0.04" mass="0.65"/>
         <geom name="camera_mount" type="box" pos="0.055 0 0.008" size="0.035 0.02 0.008" mass="0.07"
               rgba="0.3 0.3 0.32 1"/>
         <camera name="wrist" pos="0.085 0 0.03" xyaxes="0 1 0 0.862 0 0.506" fovy="58"/>
-        <site name="tcp" pos="0 0 0.155" size="0.004" rgba="1 0.2 0.2 1"/>
+        <site name="tcp" pos="0 0 0.155" size="0.004" rgba="1 0.2 0.2 1" group="4"/>
         <body name="left_finger" pos="0 0 0.155">
           <joint name="left_finger"/>
           <geom name="left_link" type="box" pos="0 0.014 -0.025" size="0.011 0.006 0.045" mass="0.08"/>

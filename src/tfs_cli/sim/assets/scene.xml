@@ -20,7 +20,7 @@
     <geom name="floor" type="plane" size="2 2 1" material="floor" pos="0 0 -0.75"/>
     <!-- table top at z = 0, robot base at the origin -->
     <geom name="table" type="box" size="0.6 0.5 0.02" pos="0.45 0 -0.02" material="table"/>
-    <site name="arm_mount" pos="0 0 0"/>
+    <site name="arm_mount" pos="0 0 0" group="4"/>
     <camera name="overview" pos="1.45 -1.05 1.0" xyaxes="0.6 0.8 0 -0.34 0.26 0.9"/>
   </worldbody>
 </mujoco>

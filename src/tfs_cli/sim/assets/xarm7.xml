@@ -42,7 +42,7 @@
                     <joint name="joint7" class="small"/>
                     <geom name="link7" type="cylinder" fromto="0 0 -0.03 0 0 0" size="0.037"
                           mass="0.17"/>
-                    <site name="flange" pos="0 0 0"/>
+                    <site name="flange" pos="0 0 0" group="4"/>
                   </body>
                 </body>
               </body>

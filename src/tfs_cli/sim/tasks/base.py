@@ -79,6 +79,10 @@ class Task:
     def horizon_frames(self) -> int:
         return int(round(self.params["horizon_s"] * 30))
 
+    def extra_attrs(self) -> dict[str, Any]:
+        """Task-specific episode attributes (e.g. the primitive's name)."""
+        return {}
+
     def object_poses(self) -> np.ndarray:
         """Privileged poses (n_objects, 7): position m, quaternion wxyz, in `object_names` order."""
         d = self.cell.data

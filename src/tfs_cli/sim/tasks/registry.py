@@ -4,15 +4,17 @@ from __future__ import annotations
 
 from tfs_cli.errors import TfsError
 from tfs_cli.sim.experts.locking import LockingExpert
+from tfs_cli.sim.experts.primitives import PrimitivesExpert
 from tfs_cli.sim.experts.swiping import SwipingExpert
 from tfs_cli.sim.experts.wiping import WipingExpert
 from tfs_cli.sim.tasks.base import Task
 from tfs_cli.sim.tasks.locking import Locking
+from tfs_cli.sim.tasks.primitives import Primitives
 from tfs_cli.sim.tasks.swiping import Swiping
 from tfs_cli.sim.tasks.wiping import Wiping
 
 TASK_TYPES = {"wiping": (Wiping, WipingExpert), "swiping": (Swiping, SwipingExpert),
-              "locking": (Locking, LockingExpert)}
+              "locking": (Locking, LockingExpert), "primitives": (Primitives, PrimitivesExpert)}
 
 
 def make_task(spec: dict, seed: int) -> Task:

@@ -3,7 +3,7 @@
 A spec names its `type` (the Python task class), a `setting`, and the scene, randomisation,
 horizon, scoring and perturbation parameters. A spec may name `base: <task>` and override
 only what differs; its keys must exist in the base. `{uniform: [lo, hi]}` marks a value
-sampled per episode from the seed. A user's own YAML file is accepted wherever a task name is.
+sampled per episode from the seed, `{choice: [a, b, ...]}` one drawn from a list. A user's own YAML file is accepted wherever a task name is.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def _merge(base: dict, override: dict, where: str) -> dict:
     for key, value in override.items():
         if key not in base:
             raise TfsError(f"unknown task key {where}{key!r}: valid keys here are {', '.join(sorted(base))}")
-        if isinstance(base[key], dict) and isinstance(value, dict) and "uniform" not in base[key]:
+        if isinstance(base[key], dict) and isinstance(value, dict) and not set(base[key]) & {"uniform", "choice"}:
             merged[key] = _merge(base[key], value, f"{where}{key}.")
         else:
             merged[key] = copy.deepcopy(value)
@@ -71,11 +71,14 @@ def load_task_spec(source: str) -> dict[str, Any]:
 
 
 def sample(value: Any, rng: np.random.Generator) -> Any:
-    """Draw every `{uniform: [lo, hi]}` in `value` (recursively); other values pass through."""
+    """Draw every `{uniform: [lo, hi]}` and `{choice: [...]}` in `value` (recursively)."""
     if isinstance(value, dict):
         if set(value) == {"uniform"}:
             lo, hi = value["uniform"]
             return float(rng.uniform(lo, hi))
+        if set(value) == {"choice"}:
+            options = value["choice"]
+            return options[int(rng.integers(len(options)))]
         return {k: sample(v, rng) for k, v in value.items()}
     if isinstance(value, list):
         return [sample(v, rng) for v in value]
