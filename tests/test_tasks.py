@@ -17,10 +17,10 @@ def episodes(sim_cfg):
 
 
 def test_every_setting_is_shipped():
-    assert set(task_names()) >= {"wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives"}
+    assert set(task_names()) >= {"wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives", "insertion"}
 
 
-@pytest.mark.parametrize("name", ["wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives"])
+@pytest.mark.parametrize("name", ["wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives", "insertion"])
 def test_expert_episode_completes(episodes, name):
     episode = episodes[name]
     attrs = episode.attrs
@@ -136,3 +136,25 @@ def test_primitives_cover_all_three_and_label_them():
     spec = load_task_spec("primitives")
     drawn = {make_task(spec, seed).primitive for seed in range(30)}
     assert drawn == {"press", "twist", "slide"}
+
+
+def test_wire_insertion_is_contact_constrained(sim_cfg):
+    """Straight down on the hole the wire goes in; 3 mm off, pressing to 2 N, it rests on the rim
+    (it does not sink into the block) and the trial fails."""
+    results = {}
+    for offset in (0.0, 0.003):
+        task = make_task(load_task_spec("insertion"), 1)
+        cell = Cell.build(sim_cfg, task.add_objects)
+        task.bind(cell)
+        loop = EpisodeLoop(cell, sim_cfg, seed=1)
+        task.reset(loop)
+        xy = task.rim()[:2] + np.array([offset, 0.0])
+        for height in np.linspace(0.01, -0.02, 150):
+            loop.observe()
+            frame = loop.advance(*task.tool_pose(xy, height), 0.0)
+            task.after_frame(loop)
+            if -frame.wrench[:, 2].mean() > 2.5:               # a force-limited push
+                break
+        results[offset] = (task.inserted, task.tip()[2] - task.rim()[2])
+    assert results[0.0][0] and not results[0.003][0]
+    assert results[0.003][1] > 0.0                            # the tip stays above the rim

@@ -8,7 +8,7 @@ from tfs_cli import __version__
 from tfs_cli.data.episode import ACTION_ABS_NAMES, ACTION_NAMES, SCHEMA_VERSION, Episode
 from tfs_cli.sim.cell import Cell
 from tfs_cli.sim.controller import rotation_error
-from tfs_cli.sim.loop import STATE_NAMES, EpisodeLoop, Recording
+from tfs_cli.sim.loop import STATE_NAMES, EpisodeLoop, Recording, SimulationUnstable
 from tfs_cli.sim.sensors.camera import Camera
 from tfs_cli.sim.tasks.registry import make_expert, make_task
 
@@ -37,16 +37,22 @@ class Recorder:
         expert = make_expert(task, frame_hz)
         recording = Recording()
         actions, targets, poses, progress, stages = [], [], [], [], []
+        failure = None
         for _ in range(task.horizon_frames):
             task.before_frame(loop)
             frame = loop.observe()
             pos, rot, width = expert.act(frame)
             tcp_pos = frame.state[:3].astype(float)
             tcp_rot = cell.data.site_xmat[cell.tcp_site].reshape(3, 3).copy()
+            poses.append(task.object_poses())
+            try:
+                loop.advance(pos, rot, width)
+            except SimulationUnstable as exc:      # recorded as a failure with its reason
+                poses.pop()
+                failure = f"unstable simulation: {exc}"
+                break
             actions.append(np.r_[pos - tcp_pos, rotation_error(tcp_rot, rot), width])
             targets.append(np.r_[pos, rot[:, 0], rot[:, 1], width])
-            poses.append(task.object_poses())
-            loop.advance(pos, rot, width)
             task.after_frame(loop)
             recording.frames.append(frame)
             progress.append(task.score)
@@ -60,7 +66,8 @@ class Recorder:
         attrs = {
             "schema_version": SCHEMA_VERSION, "tfs_version": __version__, "task": self.spec["name"],
             "task_type": self.spec["type"], "setting": self.spec["setting"], "seed": seed,
-            "success": bool(task.success), "score": float(task.score), "stage": int(task.stage),
+            "success": bool(task.success) and failure is None, "score": float(task.score), "stage": int(task.stage),
+            "failure": failure or "",
             "events": [e.as_dict() for e in task.events], "frame_hz": frame_hz,
             "wrench_hz": sim_cfg["rates"]["wrench_hz"], "frames": len(recording.frames),
             "duration_s": len(recording.frames) / frame_hz, "sim": sim_cfg, "task_params": task.params,

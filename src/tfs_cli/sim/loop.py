@@ -22,6 +22,11 @@ from tfs_cli.sim.sensors.tactile import TactileSensors
 from tfs_cli.sim.sensors.wrench import WristFT
 
 SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+UNSTABLE = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL)
+
+
+class SimulationUnstable(RuntimeError):
+    """MuJoCo met a NaN/inf or huge value and reset the state; the episode cannot go on."""
 
 
 @dataclass
@@ -140,6 +145,9 @@ class EpisodeLoop:
                 wrench[step // self.steps_per_wrench] = sample()
         frame.wrench = wrench
         frame.wrench_time = frame.time + np.arange(per_frame) * (self.steps_per_wrench * m.opt.timestep)
+        for kind in UNSTABLE:
+            if d.warning[kind].number:
+                raise SimulationUnstable(f"{kind.name} near t = {d.time:.3f} s")
         self._pending = None
         self.frame_index += 1
         return frame
