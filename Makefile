@@ -42,7 +42,7 @@ bench-collect: install
 
 # the scripted experts' success over 50 seeds per task setting (the issue's acceptance figure)
 bench-experts: install
-	rm -rf out/experts; for task in wiping wiping_p swiping swiping_p; do \
+	rm -rf out/experts; for task in wiping wiping_p swiping swiping_p locking insertion primitives; do \
 	  $(BIN)/tfs collect --task $$task --episodes 50 --keep-failures --no-rgb --out out/experts/$$task || exit 1; done
 
 clean:
