@@ -17,10 +17,12 @@ def episodes(sim_cfg):
 
 
 def test_every_setting_is_shipped():
-    assert set(task_names()) >= {"wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives", "insertion"}
+    assert set(task_names()) == {"wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives", "insertion",
+                                 "adjustment", "adjustment_p"}
 
 
-@pytest.mark.parametrize("name", ["wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives", "insertion"])
+@pytest.mark.parametrize("name", ["wiping", "wiping_p", "swiping", "swiping_p", "locking", "primitives", "insertion",
+                                  "adjustment", "adjustment_p"])
 def test_expert_episode_completes(episodes, name):
     episode = episodes[name]
     attrs = episode.attrs
@@ -29,17 +31,18 @@ def test_expert_episode_completes(episodes, name):
     assert progress[0] == 0.0 and progress[-1] == 1.0
     if name != "primitives":                       # the primitives' contact fraction may dip
         assert np.all(np.diff(progress) >= 0)
-    if name == "locking":
+    if name in ("locking", "adjustment", "adjustment_p"):
         stages = episode.arrays["privileged/stage"]
         assert attrs["stage"] == 2 and stages[0] == 0 and 1 in stages     # 50% before 100%
+        assert 0.5 in episode.arrays["privileged/progress"]
     if name == "primitives":
         assert attrs["primitive"] in ("press", "twist", "slide")
     assert episode.arrays["obs/wrench"].shape[0] == 4 * episode.frames
     if name.endswith("_p"):
         (event,) = attrs["events"]
-        assert event["type"] == ("height" if name == "wiping_p" else "angle")
+        assert event["type"] == {"wiping_p": "height", "swiping_p": "angle", "adjustment_p": "pose"}[name]
         assert 0.0 < event["time"] < attrs["duration_s"] and event["recovery_time"] is not None
-        low, high = (0.01, 0.03) if name == "wiping_p" else (5.0, 15.0)
+        low, high = {"wiping_p": (0.01, 0.03), "swiping_p": (5.0, 15.0), "adjustment_p": (0.02, 0.04)}[name]
         assert low <= abs(event["magnitude"]) <= high
     else:
         assert attrs["events"] == []
@@ -158,3 +161,21 @@ def test_wire_insertion_is_contact_constrained(sim_cfg):
         results[offset] = (task.inserted, task.tip()[2] - task.rim()[2])
     assert results[0.0][0] and not results[0.003][0]
     assert results[0.003][1] > 0.0                            # the tip stays above the rim
+
+
+def test_a_tilted_tube_does_not_go_in(sim_cfg):
+    """Carried straight to the rack without the adjustment, the tilted tube jams on the rim."""
+    task = make_task(load_task_spec("adjustment"), 4)
+    cell = Cell.build(sim_cfg, task.add_objects)
+    task.bind(cell)
+    loop = EpisodeLoop(cell, sim_cfg, seed=4)
+    task.reset(loop)
+    rim, yaw = task.rack_pose()
+    assert abs(np.rad2deg(task.tilt())) >= 10.0
+    for height in np.linspace(0.03, -0.02, 200):
+        loop.observe()
+        frame = loop.advance(*task.tcp_for_end(rim + np.array([0.0, 0.0, height])), 0.0)
+        task.after_frame(loop)
+        if -frame.wrench[:, 2].mean() > 5.0:
+            break
+    assert task.stage == 0 and not task.inserted()

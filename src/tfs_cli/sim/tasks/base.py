@@ -22,10 +22,11 @@ class Event:
     time: float
     magnitude: float
     recovery_time: float | None = None
+    extra: dict[str, float] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         return {"type": self.type, "time": self.time, "magnitude": self.magnitude,
-                "recovery_time": self.recovery_time}
+                "recovery_time": self.recovery_time, **self.extra}
 
 
 @dataclass

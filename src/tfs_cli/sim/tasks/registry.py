@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from tfs_cli.errors import TfsError
+from tfs_cli.sim.experts.adjustment import AdjustmentExpert
 from tfs_cli.sim.experts.insertion import InsertionExpert
 from tfs_cli.sim.experts.locking import LockingExpert
 from tfs_cli.sim.experts.primitives import PrimitivesExpert
 from tfs_cli.sim.experts.swiping import SwipingExpert
 from tfs_cli.sim.experts.wiping import WipingExpert
+from tfs_cli.sim.tasks.adjustment import Adjustment
 from tfs_cli.sim.tasks.base import Task
 from tfs_cli.sim.tasks.insertion import Insertion
 from tfs_cli.sim.tasks.locking import Locking
@@ -17,7 +19,7 @@ from tfs_cli.sim.tasks.wiping import Wiping
 
 TASK_TYPES = {"wiping": (Wiping, WipingExpert), "swiping": (Swiping, SwipingExpert),
               "locking": (Locking, LockingExpert), "primitives": (Primitives, PrimitivesExpert),
-              "insertion": (Insertion, InsertionExpert)}
+              "insertion": (Insertion, InsertionExpert), "adjustment": (Adjustment, AdjustmentExpert)}
 
 
 def make_task(spec: dict, seed: int) -> Task:

@@ -1,0 +1,115 @@
+"""Scripted demonstrator for Tube Adjustment & Insertion.
+
+Stage 1: it sees which way the tube leans (privileged), lowers the tube's end beside the
+fixture on the side the end leans away from, loosens the grip (a wider width command: the
+gripper's position servo then squeezes about `adjust_grip`), and pushes the end against the
+fixture so the tube turns between the pads; when the tube is upright it closes the grip again
+and holds still. Stage 2: it lifts, carries the tube's end over the rack's hole (seen with a
+reaction delay), descends until it feels contact, searches in a spiral holding a light force
+while the end rests on the rim, pushes in when the end drops below the rim, lets go, lifts away.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tfs_cli.sim.experts.sweep import DelayedView, TaredForce
+from tfs_cli.sim.loop import Frame
+from tfs_cli.sim.tasks.adjustment import Adjustment
+
+GRIPPER_KP = 3000.0      # N/m of the gripper's width servo (gripper.xml)
+
+
+class AdjustmentExpert:
+    """act(frame) → (TCP position, TCP rotation, gripper width) for the coming frame."""
+
+    def __init__(self, task: Adjustment, frame_hz: int = 30):
+        self.task, self.cfg, self.dt = task, task.params["expert"], 1.0 / frame_hz
+        self.view = DelayedView(task.rack_pose, self.cfg["reaction_delay"], frame_hz)
+        self.force = TaredForce()
+        self.phase, self.timer = "to_fixture", 0
+        self.width = 0.0
+        self.arc, self.height, self.yaw = 0.0, 0.01, 0.0
+        self.done = False
+        self.target: np.ndarray | None = None
+        fix = task.params["fixture"]
+        # the tube's end leans toward the tool's +x when the tilt is positive: bring the fixture to
+        # that side of the end and move the gripper that way, so the fixture pushes the end back
+        self.push_dir = 1.0 if task.tilt() > 0 else -1.0
+        face = fix["x"] - self.push_dir * (fix["size"][0] + task.params["tube"]["radius"] + 0.012)
+        self.end_start = np.array([face, fix["y"], 0.012])
+
+    @staticmethod
+    def _rack_yaw(rack: tuple[np.ndarray, float]) -> float:
+        """The tool yaw (rad) that lines the square tube up with the square hole (mod 90°)."""
+        return float((rack[1] + np.pi / 4) % (np.pi / 2) - np.pi / 4)
+
+    def _spiral(self) -> np.ndarray:
+        pitch = self.cfg["search_pitch"]
+        theta = np.sqrt(4 * np.pi * self.arc / pitch) if self.arc > 0 else 0.0
+        return pitch * theta / (2 * np.pi) * np.array([np.cos(theta), np.sin(theta)])
+
+    def act(self, frame: Frame) -> tuple[np.ndarray, np.ndarray, float]:
+        task, cfg = self.task, self.cfg
+        rack = self.view.step()
+        force = self.force(frame)
+        self.timer += 1
+        rot = task.tcp_for_end(task.tube_end(), self.yaw)[1]
+        if self.phase == "to_fixture":
+            end = self.end_start + np.array([0, 0, 0.04 if self.timer < 40 else 0.0])
+            self.target = task.tcp_for_end(end)[0] if self.timer in (1, 40) or self.target is None else self.target
+            if self.timer > 70:
+                self.phase, self.timer = "push", 0
+                task.pushing_since = float(task.cell.data.time)
+                self.width = 2 * task.params["tube"]["radius"] - cfg["adjust_grip"] / GRIPPER_KP
+        elif self.phase == "push":
+            self.target = self.target + np.array([self.push_dir * cfg["push_speed"] * self.dt, 0, 0])
+            if abs(task.tilt()) < np.deg2rad(cfg["stop_tilt"]) or self.timer > 150:
+                self.phase, self.timer, self.width = "regrip", 0, 0.0
+        elif self.phase == "regrip":
+            if self.timer > 25:
+                self.phase, self.timer = "back_off", 0
+        elif self.phase == "back_off":             # leave the fixture before lifting past it
+            self.target = self.target - np.array([self.push_dir * 0.015 / 15, 0, 0])
+            if self.timer >= 15:
+                self.phase, self.timer = "lift", 0
+        elif self.phase == "lift":
+            self.target = self.target + np.array([0, 0, 0.1 * self.dt])
+            if self.timer > 30:
+                self.phase, self.timer = "to_rack", 0
+        elif self.phase == "to_rack":
+            over = rack[0] + np.array([0, 0, 0.02])
+            self.yaw += float(np.clip(self._rack_yaw(rack) - self.yaw, -0.03, 0.03))
+            goal, rot = task.tcp_for_end(over, self.yaw)
+            self.target = self.target + np.clip(goal - self.target, -0.004, 0.004)
+            if self.timer > 60 and np.linalg.norm(goal - self.target) < 0.001 and abs(self._rack_yaw(rack) - self.yaw) < 0.01:
+                self.phase, self.timer, self.height = "descend", 0, 0.02
+        elif self.phase in ("descend", "search", "insert"):
+            in_hole = task.tube_end()[2] < rack[0][2] - 0.003
+            if self.phase == "descend":
+                self.height -= 0.01 * self.dt
+                if in_hole:
+                    self.phase = "insert"
+                elif force > cfg["touch_force"]:
+                    self.phase = "search"
+            elif self.phase == "search":
+                self.height -= cfg["force_gain"] * (cfg["press_force"] - force)
+                self.height = float(np.clip(self.height, -0.004, 0.004))
+                self.arc += cfg["search_speed"] * self.dt
+                if in_hole:
+                    self.phase = "insert"
+            else:
+                self.height -= 0.01 * self.dt
+                if task.stage == 2 or self.height < -task.params["rack"]["insertion_depth"] - 0.006:
+                    self.phase, self.timer, self.width = "release", 0, 0.085
+            self.yaw += float(np.clip(self._rack_yaw(rack) - self.yaw, -0.03, 0.03))
+            xy = rack[0][:2] + (self._spiral() if self.phase != "descend" else 0.0)
+            end = np.array([xy[0], xy[1], rack[0][2] + self.height])
+            self.target, rot = task.tcp_for_end(end, self.yaw)
+        elif self.phase == "release":
+            if self.timer > 15:
+                self.phase, self.timer = "away", 0
+        elif self.phase == "away":
+            self.target = self.target + np.array([0, 0, 0.1 * self.dt])
+            self.done = self.timer > 20
+        return self.target, rot, self.width
