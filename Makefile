@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install test lint demo probe bench-sim bench-collect bench-experts clean
+.PHONY: install test lint demo probe bench-sim bench-collect bench-experts docs-figures clean
 
 install: $(BIN)/tfs
 
@@ -42,8 +42,12 @@ bench-collect: install
 
 # the scripted experts' success over 50 seeds per task setting (the issue's acceptance figure)
 bench-experts: install
-	rm -rf out/experts; for task in wiping wiping_p swiping swiping_p locking insertion primitives; do \
+	rm -rf out/experts; for task in wiping wiping_p swiping swiping_p locking insertion adjustment adjustment_p primitives; do \
 	  $(BIN)/tfs collect --task $$task --episodes 50 --keep-failures --no-rgb --out out/experts/$$task || exit 1; done
+
+# regenerate every picture in docs/img
+docs-figures: install
+	$(BIN)/python docs/figures.py
 
 clean:
 	rm -rf out .pytest_cache .ruff_cache

@@ -85,3 +85,13 @@ def probe_figure(results: dict, times: np.ndarray, wrench: np.ndarray, phases: l
     ax2.legend(loc="upper right", fontsize=7, ncol=3)
     ax.set_title("wrist wrench (external, sensor frame, 120 Hz)", fontsize=9)
     save_figure(fig, path)
+
+
+def tactile_pair(field: np.ndarray, title: str, path: str | Path) -> None:
+    """Both fingers' fields (2, 35, 20, 3) mm side by side: dz as the image, shear as arrows."""
+    fig, axes = plt.subplots(1, 2, figsize=(4.6, 4.2))
+    vmax = max(float(field[..., 2].max()), 1e-3)
+    for finger, ax in enumerate(axes):
+        draw_tactile(ax, field[finger], FINGER_NAMES[finger], vmax=vmax)
+    fig.suptitle(title, fontsize=9)
+    save_figure(fig, path)

@@ -23,9 +23,9 @@ sim:
     force_noise: 0.03      # N, std of white noise per sample
     torque_noise: 0.002    # N·m, std of white noise per sample
   tactile:
-    normal_compliance: 30.0  # mm of marker dz per MPa of pressure (gel thickness / Young's modulus)
-    lateral_gain: 0.35     # mm of dx, dy per unit gradient of the dz potential (taxel units)
-    shear_compliance: 80.0 # mm of marker shear per MPa of traction (gel thickness / shear modulus)
+    normal_compliance: 10.0  # mm of marker dz per MPa of pressure: gel thickness / Young's modulus (2 mm / 0.2 MPa)
+    lateral_gain: 0.15     # mm of dx, dy per unit gradient of the dz potential (taxel units)
+    shear_compliance: 30.0 # mm of marker shear per MPa of traction: gel thickness / shear modulus (2 mm / 0.067 MPa)
     friction: 1.0          # pad friction coefficient used for the local slip cap
     spread: 1.0            # taxels, std of the elastomer's Gaussian spreading kernel
     time_constant: 0.05    # s, first-order elastomer response
