@@ -19,6 +19,17 @@ from tfs_cli.errors import TfsError
 PRESET_NAMES = ("test", "cpu", "paper")
 
 
+def parse_mapping(text: str, what: str) -> dict[str, Any]:
+    """YAML text that must hold a mapping; `what` names it in the one-line error."""
+    try:
+        data = yaml.safe_load(text) or {}
+    except yaml.YAMLError as exc:
+        raise TfsError(f"{what} is not valid YAML ({exc.__class__.__name__}): fix the file") from None
+    if not isinstance(data, dict):
+        raise TfsError(f"{what} must be a YAML mapping at the top level")
+    return data
+
+
 def _read_yaml(source: str) -> dict[str, Any]:
     path = Path(source)
     if source in PRESET_NAMES:
@@ -29,13 +40,7 @@ def _read_yaml(source: str) -> dict[str, Any]:
         raise TfsError(
             f"unknown preset {source!r}: use one of {', '.join(PRESET_NAMES)} or a path to a YAML file"
         )
-    try:
-        data = yaml.safe_load(text) or {}
-    except yaml.YAMLError as exc:
-        raise TfsError(f"preset {source!r} is not valid YAML ({exc.__class__.__name__}): fix the file") from None
-    if not isinstance(data, dict):
-        raise TfsError(f"preset {source!r} must be a YAML mapping at the top level")
-    return data
+    return parse_mapping(text, f"preset {source!r}")
 
 
 def _merge(schema: dict, base: dict, override: dict, prefix: str = "") -> dict:

@@ -5,15 +5,15 @@ fixture on the side the end leans away from, loosens the grip (a wider width com
 gripper's position servo then squeezes about `adjust_grip`), and pushes the end against the
 fixture so the tube turns between the pads; when the tube is upright it closes the grip again
 and holds still. Stage 2: it lifts, carries the tube's end over the rack's hole (seen with a
-reaction delay), descends until it feels contact, searches in a spiral holding a light force
-while the end rests on the rim, pushes in when the end drops below the rim, lets go, lifts away.
+reaction delay) turned to the hole's yaw, finds the hole by touch (`HoleSearch`), pushes in,
+lets go, lifts away.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from tfs_cli.sim.experts.sweep import DelayedView, TaredForce
+from tfs_cli.sim.experts.common import DelayedView, HoleSearch, TaredForce
 from tfs_cli.sim.loop import Frame
 from tfs_cli.sim.tasks.adjustment import Adjustment
 
@@ -29,7 +29,8 @@ class AdjustmentExpert:
         self.force = TaredForce()
         self.phase, self.timer = "to_fixture", 0
         self.width = 0.0
-        self.arc, self.height, self.yaw = 0.0, 0.01, 0.0
+        self.yaw = 0.0
+        self.search: HoleSearch | None = None
         self.done = False
         self.target: np.ndarray | None = None
         fix = task.params["fixture"]
@@ -43,11 +44,6 @@ class AdjustmentExpert:
     def _rack_yaw(rack: tuple[np.ndarray, float]) -> float:
         """The tool yaw (rad) that lines the square tube up with the square hole (mod 90°)."""
         return float((rack[1] + np.pi / 4) % (np.pi / 2) - np.pi / 4)
-
-    def _spiral(self) -> np.ndarray:
-        pitch = self.cfg["search_pitch"]
-        theta = np.sqrt(4 * np.pi * self.arc / pitch) if self.arc > 0 else 0.0
-        return pitch * theta / (2 * np.pi) * np.array([np.cos(theta), np.sin(theta)])
 
     def act(self, frame: Frame) -> tuple[np.ndarray, np.ndarray, float]:
         task, cfg = self.task, self.cfg
@@ -83,28 +79,16 @@ class AdjustmentExpert:
             goal, rot = task.tcp_for_end(over, self.yaw)
             self.target = self.target + np.clip(goal - self.target, -0.004, 0.004)
             if self.timer > 60 and np.linalg.norm(goal - self.target) < 0.001 and abs(self._rack_yaw(rack) - self.yaw) < 0.01:
-                self.phase, self.timer, self.height = "descend", 0, 0.02
-        elif self.phase in ("descend", "search", "insert"):
+                self.phase, self.timer = "insert", 0
+                self.search = HoleSearch(cfg, self.dt, height=0.02, clip=(-0.004, 0.004))
+        elif self.phase == "insert":
             in_hole = task.tube_end()[2] < rack[0][2] - 0.003
-            if self.phase == "descend":
-                self.height -= 0.01 * self.dt
-                if in_hole:
-                    self.phase = "insert"
-                elif force > cfg["touch_force"]:
-                    self.phase = "search"
-            elif self.phase == "search":
-                self.height -= cfg["force_gain"] * (cfg["press_force"] - force)
-                self.height = float(np.clip(self.height, -0.004, 0.004))
-                self.arc += cfg["search_speed"] * self.dt
-                if in_hole:
-                    self.phase = "insert"
-            else:
-                self.height -= 0.01 * self.dt
-                if task.stage == 2 or self.height < -task.params["rack"]["insertion_depth"] - 0.006:
-                    self.phase, self.timer, self.width = "release", 0, 0.085
+            self.search.step(force, in_hole, task.stage == 2, -task.params["rack"]["insertion_depth"] - 0.006)
+            if self.search.phase == "finished":
+                self.phase, self.timer, self.width = "release", 0, 0.085
             self.yaw += float(np.clip(self._rack_yaw(rack) - self.yaw, -0.03, 0.03))
-            xy = rack[0][:2] + (self._spiral() if self.phase != "descend" else 0.0)
-            end = np.array([xy[0], xy[1], rack[0][2] + self.height])
+            xy = rack[0][:2] + self.search.offset()
+            end = np.array([xy[0], xy[1], rack[0][2] + self.search.height])
             self.target, rot = task.tcp_for_end(end, self.yaw)
         elif self.phase == "release":
             if self.timer > 15:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tfs_cli.sim.experts.sweep import DelayedView, TaredForce
+from tfs_cli.sim.experts.common import DelayedView, TaredForce
 from tfs_cli.sim.loop import Frame
 from tfs_cli.sim.tasks.locking import Locking
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tfs_cli.sim.experts.sweep import DelayedView, TaredForce
+from tfs_cli.sim.experts.common import DelayedView, TaredForce
 from tfs_cli.sim.loop import Frame
 from tfs_cli.sim.tasks.primitives import Primitives
 

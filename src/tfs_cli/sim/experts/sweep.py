@@ -13,45 +13,13 @@ contact through the wrist F/T, tared with the tool hanging in free space. Phases
 
 from __future__ import annotations
 
-from collections import deque
 from typing import Any
 
 import numpy as np
 
+from tfs_cli.sim.experts.common import DelayedView, TaredForce
 from tfs_cli.sim.loop import Frame
 from tfs_cli.sim.tasks.base import Task
-
-
-class DelayedView:
-    """What a demonstrator sees: `read()` as it was `delay` seconds ago."""
-
-    def __init__(self, read, delay: float, frame_hz: int):
-        self.read = read
-        frames = max(1, int(round(delay * frame_hz)))
-        self.seen = deque([read()] * frames, maxlen=frames)
-
-    def step(self) -> Any:
-        """The delayed value; records the current one."""
-        value = self.seen[0]
-        self.seen.append(self.read())
-        return value
-
-
-class TaredForce:
-    """Force (N) the surface pushes back along the tool axis (the sensor's −z), tared on the
-    first five frames (the tool hanging in free space)."""
-
-    def __init__(self, frames: int = 5):
-        self.samples: list[float] = []
-        self.frames = frames
-        self.bias = 0.0
-
-    def __call__(self, frame: Frame) -> float:
-        raw = float(-frame.wrench[:, 2].mean())
-        if len(self.samples) < self.frames:
-            self.samples.append(raw)
-            self.bias = float(np.mean(self.samples))
-        return raw - self.bias
 
 
 class SweepExpert:

@@ -16,7 +16,7 @@ import numpy as np
 
 from tfs_cli.sim.loop import EpisodeLoop
 from tfs_cli.sim.spatial import mat_to_quat
-from tfs_cli.sim.tasks.base import Event, Task, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.base import Event, TwoStageTask, place_in_grasp, settle_to
 
 BOX = mujoco.mjtGeom.mjGEOM_BOX
 
@@ -31,7 +31,7 @@ def rot_z(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-class Adjustment(Task):
+class Adjustment(TwoStageTask):
     """Make the tilted tube upright in the hand against the fixture, then insert it in the rack."""
 
     def __post_init__(self) -> None:
@@ -166,10 +166,3 @@ class Adjustment(Task):
         rot = self.cell.tcp_pose()[1] @ self.home_rot.T
         return float(np.arctan2(rot[1, 0], rot[0, 0]))
 
-    @property
-    def stage(self) -> int:
-        return self.stage_reached
-
-    @property
-    def score(self) -> float:
-        return 0.5 * self.stage_reached

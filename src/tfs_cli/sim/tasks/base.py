@@ -124,3 +124,18 @@ def settle_to(loop: EpisodeLoop, pos: np.ndarray, rot: np.ndarray, frames: int =
         loop.observe()
         loop.advance(start_pos + f * (pos - start_pos), r)
     loop.restart_clock()
+
+
+class TwoStageTask(Task):
+    """A task scored 50% per completed stage (Adjustment, Locking); subclasses advance
+    `stage_reached` from 0 to 2."""
+
+    stage_reached: int = 0
+
+    @property
+    def stage(self) -> int:
+        return self.stage_reached
+
+    @property
+    def score(self) -> float:
+        return 0.5 * self.stage_reached

@@ -15,7 +15,7 @@ import numpy as np
 
 from tfs_cli.sim.loop import EpisodeLoop
 from tfs_cli.sim.spatial import mat_to_quat
-from tfs_cli.sim.tasks.base import Task, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.base import TwoStageTask, place_in_grasp, settle_to
 
 BOX, CYLINDER = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER
 
@@ -29,7 +29,7 @@ def wrap(angle: float) -> float:
     return float((angle + np.pi) % (2 * np.pi) - np.pi)
 
 
-class Locking(Task):
+class Locking(TwoStageTask):
     """Insert the bulb's pins into the bayonet slots and twist it until it locks."""
 
     def add_objects(self, spec: mujoco.MjSpec) -> None:
@@ -171,13 +171,6 @@ class Locking(Task):
         data[3:6], data[6:10], data[10] = rel_pos, rel_quat, 1.0
         d.eq_active[self.detent] = 1
 
-    @property
-    def stage(self) -> int:
-        return self.stage_reached
-
-    @property
-    def score(self) -> float:
-        return 0.5 * self.stage_reached
 
     @property
     def locked(self) -> bool:

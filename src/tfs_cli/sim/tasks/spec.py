@@ -14,8 +14,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
+from tfs_cli.config import parse_mapping
 from tfs_cli.errors import TfsError
 
 
@@ -35,13 +35,7 @@ def _read(source: str) -> tuple[str, dict]:
         text, name = resources.files("tfs_cli.tasks").joinpath(f"{source}.yaml").read_text(), source
     else:
         raise TfsError(f"unknown task {source!r}: use one of {', '.join(task_names())} or a YAML file")
-    try:
-        data = yaml.safe_load(text) or {}
-    except yaml.YAMLError as exc:
-        raise TfsError(f"task {source!r} is not valid YAML ({exc.__class__.__name__}): fix the file") from None
-    if not isinstance(data, dict):
-        raise TfsError(f"task {source!r} must be a YAML mapping")
-    return name, data
+    return name, parse_mapping(text, f"task {source!r}")
 
 
 def _merge(base: dict, override: dict, where: str) -> dict:

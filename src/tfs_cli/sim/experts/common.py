@@ -1,0 +1,82 @@
+"""Pieces every scripted demonstrator uses: a delayed view of the scene, the tared wrist force,
+and a touch-driven hole search."""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any
+
+import numpy as np
+
+from tfs_cli.sim.loop import Frame
+
+
+class DelayedView:
+    """What a demonstrator sees: `read()` as it was `delay` seconds ago."""
+
+    def __init__(self, read, delay: float, frame_hz: int):
+        self.read = read
+        frames = max(1, int(round(delay * frame_hz)))
+        self.seen = deque([read()] * frames, maxlen=frames)
+
+    def step(self) -> Any:
+        """The delayed value; records the current one."""
+        value = self.seen[0]
+        self.seen.append(self.read())
+        return value
+
+
+class TaredForce:
+    """Force (N) the surface pushes back along the tool axis (the sensor's −z), tared on the
+    first five frames (the tool hanging in free space)."""
+
+    def __init__(self, frames: int = 5):
+        self.samples: list[float] = []
+        self.frames = frames
+        self.bias = 0.0
+
+    def __call__(self, frame: Frame) -> float:
+        raw = float(-frame.wrench[:, 2].mean())
+        if len(self.samples) < self.frames:
+            self.samples.append(raw)
+            self.bias = float(np.mean(self.samples))
+        return raw - self.bias
+
+
+class HoleSearch:
+    """Find a hole by touch and push in: the part's commanded height above the rim goes down
+    until the wrist feels contact, then an outward Archimedean spiral around the estimate runs
+    under integral force control (`press_force`) until the part is seen below the rim, then
+    the part is pushed down until `done`; a jam (3× the press force while not in) resumes
+    the search. `height` (m, above the rim) and `offset()` (m, in the table plane) are the
+    commands; `step` advances one frame."""
+
+    def __init__(self, cfg: dict, dt: float, height: float, clip: tuple[float, float] = (-0.006, 0.004)):
+        self.cfg, self.dt, self.height, self.clip = cfg, dt, height, clip
+        self.phase = "descend"
+        self.arc = 0.0
+
+    def step(self, force: float, in_hole: bool, done: bool, floor: float) -> None:
+        """One frame: `in_hole` the part is below the rim, `done` the task says inserted, `floor`
+        (m, negative) the commanded height at which pushing stops anyway."""
+        cfg = self.cfg
+        if self.phase == "descend":
+            self.height -= 0.01 * self.dt
+            self.phase = "insert" if in_hole else "search" if force > cfg["touch_force"] else "descend"
+        elif self.phase == "search":
+            self.height -= cfg["force_gain"] * (cfg["press_force"] - force)
+            self.height = float(np.clip(self.height, *self.clip))
+            self.arc += cfg["search_speed"] * self.dt
+            self.phase = "insert" if in_hole else "search"
+        elif self.phase == "insert":
+            self.height -= 0.01 * self.dt
+            if force > 3.0 * cfg["press_force"] and not in_hole:
+                self.phase, self.height = "search", 0.0
+            elif done or self.height < floor:
+                self.phase = "finished"
+
+    def offset(self) -> np.ndarray:
+        """Spiral offset (2,) m at the current arc length (r = pitch·θ/2π)."""
+        pitch = self.cfg["search_pitch"]
+        theta = np.sqrt(4 * np.pi * self.arc / pitch) if self.arc > 0 else 0.0
+        return pitch * theta / (2 * np.pi) * np.array([np.cos(theta), np.sin(theta)])
