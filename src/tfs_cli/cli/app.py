@@ -11,7 +11,7 @@ import typer  # noqa: E402
 from rich.console import Console  # noqa: E402
 
 from tfs_cli import __version__  # noqa: E402
-from tfs_cli.cli import collect, doctor, sim  # noqa: E402
+from tfs_cli.cli import collect, data, doctor, sim  # noqa: E402
 from tfs_cli.errors import TfsError  # noqa: E402
 
 app = typer.Typer(
@@ -25,6 +25,8 @@ app = typer.Typer(
 app.add_typer(sim.app, name="sim", help="The simulated cell: render it, probe its sensors.")
 app.command("collect", help="Record scripted-expert episodes of a task into HDF5 files.")(collect.collect)
 app.command("tasks", help="List the task settings.")(collect.tasks)
+app.command("validate", help="Check episodes and manifests against the HDF5 schema.")(data.validate)
+app.command("info", help="Summarise a dataset: episodes, success, scores, stream statistics.")(data.info)
 app.command("doctor", help="Check Python, torch, MuJoCo, rendering, CPU threads and GPUs.")(doctor.doctor)
 
 
@@ -45,7 +47,9 @@ def main(argv: list[str] | None = None) -> None:
     """Run the CLI; user errors print one line on stderr and exit with code 2."""
     err = Console(stderr=True, highlight=False, soft_wrap=True)
     try:
-        app(args=argv, prog_name="tfs", standalone_mode=False)
+        code = app(args=argv, prog_name="tfs", standalone_mode=False)
+        if isinstance(code, int) and code:          # click returns Exit's code outside standalone mode
+            sys.exit(code)
     except TfsError as exc:
         err.print(f"[bold red]error:[/] {exc}")
         sys.exit(2)

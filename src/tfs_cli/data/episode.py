@@ -80,7 +80,7 @@ def write_episode(path: str | Path, episode: Episode) -> None:
 def read_episode(path: str | Path, keys: list[str] | None = None) -> Episode:
     """Read every array (or `keys`) and the root attributes; JSON attributes are decoded."""
     with h5py.File(path, "r") as f:
-        wanted = keys or [k for k in LAYOUT if k in f]
+        wanted = [k for k in (keys or LAYOUT) if k in f]
         arrays = {k: f[k][()] for k in wanted}
         if "obs/tactile" in arrays:
             arrays["obs/tactile"] = decode_tactile(arrays["obs/tactile"], f["obs/tactile"].attrs)

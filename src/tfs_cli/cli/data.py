@@ -1,0 +1,99 @@
+"""`tfs validate`, `tfs info` and `tfs view`: look at datasets and episodes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from tfs_cli.errors import TfsError
+
+MAX_ROWS = 40
+
+
+def _existing(path: Path) -> Path:
+    if not path.exists():
+        raise TfsError(f"{path} does not exist: give a dataset folder or an episode .h5 file")
+    return path
+
+
+def validate(
+    path: Path = typer.Argument(..., help="A dataset folder, a folder of episodes, or one episode file."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+) -> None:
+    """Check episodes against schema v1 (and the manifest); exit 0 only when clean."""
+    from tfs_cli.data.validate import as_json as to_json
+    from tfs_cli.data.validate import validate_path
+
+    files, problems = validate_path(_existing(path))
+    if as_json:
+        print(to_json(files, problems))
+    else:
+        console = Console()
+        if problems:
+            bad_files = {p.file for p in problems} & {str(f) for f in files}
+            table = Table(title=f"{len(problems)} problems; {len(bad_files)} of {len(files)} episode files affected",
+                          title_justify="left")
+            for column in ("file", "check", "problem"):
+                table.add_column(column)
+            for p in problems[:MAX_ROWS]:
+                table.add_row(Path(p.file).name, p.check, p.message)
+            console.print(table)
+            if len(problems) > MAX_ROWS:
+                by_check: dict[str, int] = {}
+                for p in problems:
+                    by_check[p.check] = by_check.get(p.check, 0) + 1
+                console.print(f"… and {len(problems) - MAX_ROWS} more (by check: "
+                              + ", ".join(f"{k} {v}" for k, v in by_check.items()) + "); --json lists all")
+        else:
+            console.print(f"[green]clean[/]: {len(files)} episode files")
+    if problems or not files:
+        raise typer.Exit(1)
+
+
+def info(
+    path: Path = typer.Argument(..., help="A dataset folder or a folder of episode files."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Episodes, frames, hours, settings, success and scores, per-stream statistics, disk size."""
+    from tfs_cli.data.info import STREAMS, dataset_info, to_json
+
+    path = _existing(path)
+    if path.is_file():
+        raise TfsError(f"{path} is a file: `tfs info` takes a dataset folder (use `tfs view` for one episode)")
+    count = len(list((path / "episodes" if (path / "episodes").is_dir() else path).glob("*.h5")))
+    if count == 0:
+        raise TfsError(f"{path} holds no episode files (*.h5)")
+    with Progress(TextColumn("reading"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                  transient=True, disable=as_json) as bar:
+        task = bar.add_task("", total=count)
+        summary = dataset_info(path, lambda: bar.advance(task))
+    if as_json:
+        print(to_json(summary))
+        return
+    data = summary.as_dict()
+    console = Console()
+    table = Table(title=str(path), title_justify="left", show_header=False)
+    table.add_column("", style="bold")
+    table.add_column("")
+    table.add_row("episodes", f"{data['episodes']} ({data['frames']} frames, {data['hours'] * 60:.1f} min)")
+    for setting, n in data["settings"].items():
+        table.add_row("  " + setting, str(n))
+    table.add_row("success rate", f"{data['success_rate']:.0%}")
+    score = data["score"]
+    table.add_row("score", f"mean {score['mean']:.3f}, quartiles {', '.join(f'{q:.2f}' for q in score['quartiles'])}")
+    if data["primitives"]:
+        table.add_row("primitives", ", ".join(f"{k} {v}" for k, v in data["primitives"].items()))
+    table.add_row("disk", f"{data['disk_mb']:.1f} MB")
+    console.print(table)
+    streams = Table(title="streams", title_justify="left")
+    for column in ("stream", "channel", "min", "max", "mean", "std"):
+        streams.add_column(column, justify="left" if column in ("stream", "channel") else "right")
+    for key, stats in data["streams"].items():
+        for i, channel in enumerate(stats["channels"]):
+            streams.add_row(STREAMS[key] if i == 0 else "", channel,
+                            *(f"{stats[k][i]:.4g}" for k in ("min", "max", "mean", "std")))
+    console.print(streams)

@@ -1,0 +1,142 @@
+"""`tfs validate`: check episode files (and a dataset's manifest) against schema v1.
+
+Files are checked one at a time and arrays dataset by dataset, so memory stays bounded by the
+largest array of one episode. A file that is not readable HDF5 (truncated, corrupt, not HDF5)
+is one problem, never an exception.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from tfs_cli.data.episode import LAYOUT, REQUIRED, SCHEMA_VERSION, TACTILE_ENCODING
+from tfs_cli.data.manifest import EPISODES, MANIFEST
+
+JSON_ATTRS = ("events", "sim", "task_params")
+ROW_SHAPES = {"obs/tactile": (2, 35, 20, 3), "obs/wrench": (6,), "obs/state": (17,), "action": (7,),
+              "action_abs": (10,), "time/frame": (), "time/wrench": (), "privileged/progress": (),
+              "privileged/stage": ()}
+
+
+@dataclass
+class Problem:
+    file: str
+    check: str
+    message: str
+
+
+def validate_file(path: Path) -> list[Problem]:
+    """Every schema problem of one episode file (empty when clean)."""
+    name = str(path)
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        return [Problem(name, "readable", f"not a readable HDF5 file ({str(exc).splitlines()[0][:80]})")]
+    problems: list[Problem] = []
+
+    def bad(check: str, message: str) -> None:
+        problems.append(Problem(name, check, message))
+
+    try:
+        with f:
+            version = f.attrs.get("schema_version")
+            if version != SCHEMA_VERSION:
+                bad("schema", f"schema_version is {version!r}, expected {SCHEMA_VERSION}")
+            for key in JSON_ATTRS:
+                value = f.attrs.get(key)
+                if value is None:
+                    bad("attributes", f"attribute {key!r} is missing")
+                    continue
+                try:
+                    json.loads(value)
+                except (TypeError, ValueError):
+                    bad("attributes", f"attribute {key!r} is not valid JSON")
+            missing = [k for k in REQUIRED if k not in f]
+            for key in missing:
+                bad("presence", f"{key} is missing")
+            frames = len(f["time/frame"]) if "time/frame" in f else None
+            ratio = int(round(f.attrs.get("wrench_hz", 120) / f.attrs.get("frame_hz", 30)))
+            for key in [k for k in LAYOUT if k in f]:
+                _check_array(f, key, frames, ratio, bad)
+            if "time/frame" in f and "time/wrench" in f:
+                _check_clocks(f, bad)
+    except (OSError, KeyError, ValueError, RuntimeError) as exc:   # damage found mid-read
+        bad("readable", f"damaged while reading ({str(exc).splitlines()[0][:80]})")
+    return problems
+
+
+def _check_array(f: h5py.File, key: str, frames: int | None, ratio: int, bad) -> None:
+    dataset = f[key]
+    expected_dtype = LAYOUT[key][0]
+    if dataset.dtype != np.dtype(expected_dtype):
+        bad("dtype", f"{key} is {dataset.dtype}, expected {expected_dtype}")
+    shape = dataset.shape
+    if key == "obs/rgb":
+        if len(shape) != 4 or shape[3] != 3:
+            bad("shape", f"obs/rgb has shape {shape}, expected (T, H, W, 3)")
+    elif key in ROW_SHAPES and shape[1:] != ROW_SHAPES[key]:
+        bad("shape", f"{key} has shape {shape}, expected (T, {', '.join(map(str, ROW_SHAPES[key]))})")
+    if frames is not None and key != "time/wrench":          # time/wrench is checked with the clocks
+        rows = frames * ratio if key == "obs/wrench" else frames
+        if len(dataset) != rows:
+            bad("frames", f"{key} has {len(dataset)} rows, expected {rows} for {frames} frames")
+    if key == "obs/tactile" and dataset.attrs.get("encoding") != TACTILE_ENCODING:
+        bad("encoding", f"obs/tactile encoding is {dataset.attrs.get('encoding')!r}, expected {TACTILE_ENCODING!r}")
+    if dataset.dtype.kind == "f":
+        data = dataset[()]
+        if not np.isfinite(data).all():
+            bad("finite", f"{key} holds {int((~np.isfinite(data)).sum())} NaN or inf values")
+
+
+def _check_clocks(f: h5py.File, bad) -> None:
+    frame_t, wrench_t = f["time/frame"][()], f["time/wrench"][()]
+    if len(frame_t) == 0:
+        bad("frames", "the episode has no frames")
+        return
+    frame_hz, wrench_hz = f.attrs.get("frame_hz", 30), f.attrs.get("wrench_hz", 120)
+    ratio = int(round(wrench_hz / frame_hz))
+    if len(wrench_t) != ratio * len(frame_t):
+        bad("rates", f"{len(wrench_t)} wrench samples for {len(frame_t)} frames, expected {ratio}:1")
+    for key, times, rate in (("time/frame", frame_t, frame_hz), ("time/wrench", wrench_t, wrench_hz)):
+        steps = np.diff(times)
+        if len(steps) and not (steps > 0).all():
+            bad("timestamps", f"{key} is not strictly increasing ({int((steps <= 0).sum())} steps)")
+        elif len(steps) and np.abs(steps - 1.0 / rate).max() > 0.25 / rate:
+            bad("timestamps", f"{key} drifts from {rate:g} Hz (step {steps.min():.4f}-{steps.max():.4f} s)")
+
+
+def validate_path(path: Path) -> tuple[list[Path], list[Problem]]:
+    """Validate one episode file, a folder of them, or a dataset folder (with its manifest)."""
+    if path.is_file():
+        return [path], validate_file(path)
+    folder = path / EPISODES if (path / EPISODES).is_dir() else path
+    files = sorted(folder.glob("*.h5"))
+    problems = [p for file in files for p in validate_file(file)]
+    manifest = path / MANIFEST
+    if manifest.exists():
+        problems += _check_manifest(path, manifest, files)
+    return files, problems
+
+
+def _check_manifest(root: Path, manifest: Path, files: list[Path]) -> list[Problem]:
+    try:
+        data = json.loads(manifest.read_text())
+        listed = {e["file"] for e in data["episodes"]}
+    except (ValueError, KeyError, TypeError) as exc:
+        return [Problem(str(manifest), "manifest", f"not a valid manifest ({exc.__class__.__name__})")]
+    on_disk = {str(f.relative_to(root)) for f in files}
+    problems = [Problem(str(manifest), "manifest", f"lists {f}, which is not on disk") for f in sorted(listed - on_disk)]
+    problems += [Problem(str(manifest), "manifest", f"does not list {f}") for f in sorted(on_disk - listed)]
+    counts = data.get("counts", {})
+    if counts.get("episodes") not in (None, len(listed)):
+        problems.append(Problem(str(manifest), "manifest", f"counts.episodes is {counts['episodes']}, it lists {len(listed)}"))
+    return problems
+
+
+def as_json(files: list[Path], problems: list[Problem]) -> str:
+    return json.dumps({"files": len(files), "clean": not problems, "problems": [asdict(p) for p in problems]}, indent=2)
