@@ -136,3 +136,20 @@ def test_validate_names_the_check(tmp_path, kind):
     checks = {p.check for p in validate_file(path)}
     assert {"nan": "finite", "clock": "timestamps"}[kind] in checks
     shutil.rmtree(tmp_path)
+
+
+def test_view_writes_a_video_and_a_contact_sheet(tmp_path, capsys):
+    import cv2
+
+    path = make_file(tmp_path / "e.h5")
+    code, out, _ = run(capsys, "view", str(path), "--out", str(tmp_path / "e.mp4"))
+    assert code == 0 and "24 frames" in out
+    video = cv2.VideoCapture(str(tmp_path / "e.mp4"))
+    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == 24
+    ok, frame = video.read()
+    assert ok and frame.std() > 10                     # a real picture, not a blank frame
+    assert run(capsys, "view", str(path), "--png", "--out", str(tmp_path / "e.png"))[0] == 0
+    sheet = cv2.imread(str(tmp_path / "e.png"))
+    assert sheet is not None and sheet.shape[0] > 200
+    assert run(capsys, "view", str(path), "--out", str(tmp_path / "e.gif"))[0] == 2
+    assert not list(tmp_path.glob(".*tmp*"))

@@ -97,3 +97,34 @@ def info(
             streams.add_row(STREAMS[key] if i == 0 else "", channel,
                             *(f"{stats[k][i]:.4g}" for k in ("min", "max", "mean", "std")))
     console.print(streams)
+
+
+def view(
+    episode: Path = typer.Argument(..., help="An episode .h5 file."),
+    out: Path = typer.Option(None, "--out", help="Video to write (.mp4) [default: the episode's name]."),
+    png: bool = typer.Option(False, "--png", help="Write a contact sheet of 8 frames (.png) instead of a video."),
+    fps: float = typer.Option(30.0, "--fps", min=1.0, help="Frames per second of the video."),
+) -> None:
+    """A synchronised video of an episode: wrist RGB, both tactile maps, wrench traces, events, score."""
+    from tfs_cli.data.episode import read_episode
+    from tfs_cli.data.view import EpisodeFrames, write_contact_sheet, write_video
+
+    episode = _existing(episode)
+    if not episode.is_file():
+        raise TfsError(f"{episode} is a folder: give one episode file, e.g. {episode}/episodes/episode_000000.h5")
+    suffix = ".png" if png else ".mp4"
+    out = out or episode.with_suffix(suffix)
+    if out.suffix.lower() != suffix:
+        raise TfsError(f"--out {out} must end in {suffix}" + (" (or drop --png for a video)" if png else ""))
+    try:
+        frames = EpisodeFrames(read_episode(episode))
+    except (OSError, KeyError, ValueError) as exc:
+        raise TfsError(f"{episode} cannot be read ({str(exc).splitlines()[0][:60]}): run `tfs validate {episode}`") from None
+    if png:
+        write_contact_sheet(frames, out)
+        Console().print(f"wrote {out}")
+        return
+    with Progress(TextColumn("encoding"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn()) as bar:
+        task = bar.add_task("", total=len(frames))
+        codec = write_video(frames, out, fps, lambda: bar.advance(task))
+    Console().print(f"wrote {out} ({len(frames)} frames, {codec})")
