@@ -143,7 +143,7 @@ def test_view_writes_a_video_and_a_contact_sheet(tmp_path, capsys):
 
     path = make_file(tmp_path / "e.h5")
     code, out, _ = run(capsys, "view", str(path), "--out", str(tmp_path / "e.mp4"))
-    assert code == 0 and "24 frames" in out
+    assert code == 0 and "24 frames" in " ".join(out.split())
     video = cv2.VideoCapture(str(tmp_path / "e.mp4"))
     assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == 24
     ok, frame = video.read()
