@@ -1,0 +1,165 @@
+"""The training store every tfs trainer reads: all episodes of one or more datasets in one
+chunked HDF5 file.
+
+Layout (`store.h5`):
+  frames/<stream>    all frames of all episodes, concatenated in episode order: obs/rgb (N, H, W, 3)
+                     uint8, obs/tactile (N, 2, 35, 20, 3) float32 mm (decoded), obs/wrench
+                     (N, 4, 6) float32 (the 120 Hz samples of each 30 Hz frame), obs/state,
+                     action, action_abs, privileged/progress
+  episodes/<field>   one row per episode: start (first frame's row), length, seed, source
+                     (index into the `sources` attribute), success, score, split (0 train, 1 valid)
+  stats/<stream>/<s> per-channel count, mean, std, min, max, q01, q99 over the train split
+  features/          cached features of frozen models (world-model latents, vision features);
+                     later trainers add to it
+Root attributes: schema_version, sources (JSON: dataset folders), valid_ratio, split_seed.
+Written under a temporary name and renamed when complete.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from tfs_cli.atomic import atomic_path
+from tfs_cli.data.episode import read_episode
+from tfs_cli.data.manifest import EPISODES
+from tfs_cli.errors import TfsError
+
+STORE_SCHEMA = 1
+STREAMS = ["obs/rgb", "obs/tactile", "obs/wrench", "obs/state", "action", "action_abs", "privileged/progress"]
+STAT_STREAMS = ["obs/tactile", "obs/wrench", "obs/state", "action", "action_abs"]
+QUANTILE_SAMPLE = 200_000       # rows per stream kept for the quantiles
+
+
+def episode_files(source: Path) -> list[Path]:
+    folder = source / EPISODES if (source / EPISODES).is_dir() else source
+    files = sorted(folder.glob("*.h5"))
+    if not files:
+        raise TfsError(f"{source} holds no episode files: give dataset folders made by `tfs collect`")
+    return files
+
+
+def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_seed: int = 0,
+                progress: Callable[[], None] | None = None) -> dict:
+    """Convert every episode of `sources` into one store file at `out`; returns a summary."""
+    files = [(i, f) for i, source in enumerate(sources) for f in episode_files(source)]
+    rng = np.random.default_rng(split_seed)
+    order = rng.permutation(len(files))
+    valid = set(order[: int(round(valid_ratio * len(files)))].tolist())
+    rows = {k: [] for k in ("start", "length", "seed", "source", "success", "score", "split")}
+    sample = {k: [] for k in STAT_STREAMS}
+    moments: dict[str, list[np.ndarray]] = {}
+    with atomic_path(out) as tmp, h5py.File(tmp, "w") as store:
+        datasets: dict[str, h5py.Dataset] = {}
+        total = 0
+        for index, (source_id, path) in enumerate(files):
+            try:
+                episode = read_episode(path)
+            except (OSError, KeyError, ValueError) as exc:
+                raise TfsError(f"{path} cannot be read ({str(exc).splitlines()[0][:60]}): run `tfs validate`") from None
+            arrays = episode.arrays
+            n = episode.frames
+            arrays["obs/wrench"] = arrays["obs/wrench"].reshape(n, -1, 6)
+            present = [k for k in STREAMS if k in arrays]
+            if index and present != list(datasets):
+                raise TfsError(f"{path} has streams {present}, earlier episodes {list(datasets)}: convert alike datasets")
+            for key in present:
+                data = arrays[key]
+                if key not in datasets:
+                    chunk = (64 if key != "obs/rgb" else 16,) + data.shape[1:]
+                    datasets[key] = store.create_dataset(f"frames/{key}", shape=(0,) + data.shape[1:],
+                                                         maxshape=(None,) + data.shape[1:], dtype=data.dtype,
+                                                         chunks=chunk, compression="lzf")
+                dataset = datasets[key]
+                dataset.resize(total + n, axis=0)
+                dataset[total: total + n] = data
+            is_valid = index in valid
+            for key in STAT_STREAMS:
+                if is_valid or key not in arrays:
+                    continue
+                flat = _rows(arrays[key])
+                moments.setdefault(key, []).append(np.stack([flat.sum(0), (flat.astype(np.float64) ** 2).sum(0),
+                                                             flat.min(0), flat.max(0), np.full(flat.shape[1], len(flat))]))
+                keep = rng.choice(len(flat), min(len(flat), QUANTILE_SAMPLE // max(len(files), 1) + 1), replace=False)
+                sample[key].append(flat[keep])
+            attrs = episode.attrs
+            for field, value in (("start", total), ("length", n), ("seed", attrs.get("seed", -1)),
+                                 ("source", source_id), ("success", bool(attrs.get("success"))),
+                                 ("score", float(attrs.get("score", 0.0))), ("split", int(is_valid))):
+                rows[field].append(value)
+            total += n
+            if progress is not None:
+                progress()
+        for field, values in rows.items():
+            store[f"episodes/{field}"] = np.asarray(values)
+        for key, parts in moments.items():
+            _write_stats(store, key, np.stack(parts), np.concatenate(sample[key]))
+        store.create_group("features")
+        store.attrs.update({"schema_version": STORE_SCHEMA, "sources": json.dumps([str(s) for s in sources]),
+                            "valid_ratio": valid_ratio, "split_seed": split_seed})
+    return {"episodes": len(files), "frames": total, "valid": len(valid)}
+
+
+def _rows(data: np.ndarray) -> np.ndarray:
+    """A stream as (rows, channels): tactile by (dx, dy, dz), wrench by its six axes."""
+    return data.reshape(-1, data.shape[-1])
+
+
+def _write_stats(store: h5py.File, key: str, parts: np.ndarray, sample: np.ndarray) -> None:
+    sums, squares, lows, highs, counts = parts[:, 0], parts[:, 1], parts[:, 2], parts[:, 3], parts[:, 4]
+    count = counts.sum(0)
+    mean = sums.sum(0) / count
+    std = np.sqrt(np.maximum(squares.sum(0) / count - mean**2, 0.0))
+    group = store.create_group(f"stats/{key}")
+    for name, value in (("count", count), ("mean", mean), ("std", std), ("min", lows.min(0)), ("max", highs.max(0)),
+                        ("q01", np.quantile(sample, 0.01, axis=0)), ("q99", np.quantile(sample, 0.99, axis=0))):
+        group[name] = np.asarray(value, dtype=np.float64)
+
+
+class TrainingStore:
+    """Read side of a store: episode table, splits, statistics, frames (lazily or in memory)."""
+
+    def __init__(self, path: Path):
+        try:
+            self.file = h5py.File(path, "r")
+        except OSError as exc:
+            raise TfsError(f"{path} is not a readable training store ({exc.__class__.__name__}): rebuild it "
+                           "with `tfs convert ... --to store`") from None
+        if self.file.attrs.get("schema_version") != STORE_SCHEMA:
+            raise TfsError(f"{path} is not a tfs training store of schema {STORE_SCHEMA}")
+        self.episodes = {k: self.file[f"episodes/{k}"][()] for k in self.file["episodes"]}
+        self._memory: dict[str, np.ndarray] = {}
+
+    def close(self) -> None:
+        self.file.close()
+
+    @property
+    def streams(self) -> list[str]:
+        return [k for k in STREAMS if f"frames/{k}" in self.file]
+
+    def split(self, name: str) -> np.ndarray:
+        """Episode indices of the `train` or `valid` split."""
+        return np.flatnonzero(self.episodes["split"] == {"train": 0, "valid": 1}[name])
+
+    def stats(self, key: str) -> dict[str, np.ndarray]:
+        return {k: v[()] for k, v in self.file[f"stats/{key}"].items()}
+
+    def load(self, key: str) -> np.ndarray:
+        """The whole stream in memory (cached)."""
+        if key not in self._memory:
+            self._memory[key] = self.file[f"frames/{key}"][()]
+        return self._memory[key]
+
+    def episode(self, key: str, index: int) -> np.ndarray:
+        start, length = int(self.episodes["start"][index]), int(self.episodes["length"][index])
+        source = self._memory.get(key, self.file[f"frames/{key}"])
+        return source[start: start + length]
+
+    def windows(self, key: str, rows: np.ndarray, length: int) -> np.ndarray:
+        """Frames [r, r + length) of `key` for each global frame row r: (len(rows), length, ...)."""
+        data = self.load(key)
+        return data[rows[:, None] + np.arange(length)[None, :]]
