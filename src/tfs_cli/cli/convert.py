@@ -1,4 +1,4 @@
-"""`tfs convert`: episodes → the training store (and, later, LeRobot, robomimic, zarr)."""
+"""`tfs convert`: episodes → the training store, robomimic HDF5, or a Diffusion Policy zarr buffer."""
 
 from __future__ import annotations
 
@@ -10,17 +10,19 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from tfs_cli.errors import TfsError
 
-FORMATS = ("store",)
+FORMATS = ("store", "robomimic", "zarr")
+SUFFIXES = {"store": ".h5", "robomimic": ".hdf5", "zarr": ".zarr"}
 
 
 def convert(
     sources: list[Path] = typer.Argument(..., help="Dataset folders (from `tfs collect`)."),
     to: str = typer.Option(..., "--to", help=f"Target format: {', '.join(FORMATS)}."),
-    out: Path = typer.Option(..., "--out", help="Output file (store: .h5)."),
+    out: Path = typer.Option(..., "--out", help="Output: store .h5, robomimic .hdf5, zarr folder .zarr."),
     valid_ratio: float = typer.Option(0.1, "--valid-ratio", min=0.0, max=0.9, help="Episodes held out for validation."),
     seed: int = typer.Option(0, "--seed", help="Seed of the train/valid split."),
 ) -> None:
     """Convert datasets to another format; written atomically."""
+    from tfs_cli.data.export import export_robomimic, export_zarr
     from tfs_cli.data.store import build_store, episode_files
 
     if to not in FORMATS:
@@ -28,10 +30,16 @@ def convert(
     for source in sources:
         if not source.is_dir():
             raise TfsError(f"{source} is not a dataset folder")
-    if out.suffix != ".h5":
-        raise TfsError(f"--out {out} must end in .h5 for the training store")
+    if out.suffix != SUFFIXES[to]:
+        raise TfsError(f"--out {out} must end in {SUFFIXES[to]} for --to {to}")
     total = sum(len(episode_files(s)) for s in sources)
     with Progress(TextColumn("converting"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn()) as bar:
         task = bar.add_task("", total=total)
-        summary = build_store(sources, out, valid_ratio, seed, lambda: bar.advance(task))
-    Console().print(f"wrote {out}: {summary['episodes']} episodes ({summary['valid']} valid), {summary['frames']} frames")
+        step = lambda: bar.advance(task)  # noqa: E731
+        if to == "store":
+            summary = build_store(sources, out, valid_ratio, seed, step)
+        elif to == "robomimic":
+            summary = export_robomimic(sources, out, valid_ratio, seed, step)
+        else:
+            summary = export_zarr(sources, out, step)
+    Console().print(f"wrote {out}: " + ", ".join(f"{v} {k}" for k, v in summary.items()))

@@ -43,13 +43,17 @@ def episode_files(source: Path) -> list[Path]:
     return files
 
 
+def valid_episodes(count: int, valid_ratio: float, rng: np.random.Generator) -> set[int]:
+    """Indices of the episodes held out for validation: a random `valid_ratio` of them."""
+    return set(rng.permutation(count)[: int(round(valid_ratio * count))].tolist())
+
+
 def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_seed: int = 0,
                 progress: Callable[[], None] | None = None) -> dict:
     """Convert every episode of `sources` into one store file at `out`; returns a summary."""
     files = [(i, f) for i, source in enumerate(sources) for f in episode_files(source)]
     rng = np.random.default_rng(split_seed)
-    order = rng.permutation(len(files))
-    valid = set(order[: int(round(valid_ratio * len(files)))].tolist())
+    valid = valid_episodes(len(files), valid_ratio, rng)
     rows = {k: [] for k in ("start", "length", "seed", "source", "success", "score", "split")}
     sample = {k: [] for k in STAT_STREAMS}
     moments: dict[str, list[np.ndarray]] = {}
