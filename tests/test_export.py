@@ -52,3 +52,42 @@ def test_zarr_replay_buffer(datasets, tmp_path, capsys):  # noqa: F811
         assert root["data"][key].shape[0] == ends[-1]
     assert root["data/wrench"].shape[1:] == (4, 6) and root["data/img"].dtype == np.uint8
     assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_lerobot_v3_layout(datasets, tmp_path, capsys):  # noqa: F811
+    import cv2
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    out = tmp_path / "lerobot"
+    assert run(capsys, "convert", *map(str, datasets), "--to", "lerobot", "--out", str(out))[0] == 0
+    info = json.loads((out / "meta" / "info.json").read_text())
+    assert info["codebase_version"] == "v3.0" and info["fps"] == 30 and info["total_episodes"] == 8
+    assert info["total_frames"] == 8 * 24 and info["splits"] == {"train": "0:8"}
+    for key in ("chunks_size", "data_files_size_in_mb", "video_files_size_in_mb", "data_path", "video_path"):
+        assert key in info
+    features = info["features"]
+    assert features["observation.images.wrist"]["dtype"] == "video"
+    assert features["observation.images.wrist"]["names"] == ["height", "width", "channels"]
+    assert features["observation.tactile"]["shape"] == [2, 35, 20, 3]
+    assert features["observation.wrench"]["shape"] == [4, 6]
+    assert all("/" not in name for f in features.values() for name in (f["names"] or []))
+    table = pq.read_table(out / "data" / "chunk-000" / "file-000.parquet")
+    for column in ("timestamp", "frame_index", "episode_index", "index", "task_index", "observation.state",
+                   "observation.tactile", "observation.wrench", "action"):
+        assert column in table.column_names
+    first = sorted((datasets[0] / "episodes").glob("*.h5"))[0]
+    with h5py.File(first) as f:
+        wrench = f["obs/wrench"][()].reshape(-1, 4, 6)
+    np.testing.assert_allclose(np.array(table.column("observation.wrench")[3].as_py()), wrench[3], rtol=1e-6)
+    assert np.array(table.column("observation.tactile")[0].as_py()).shape == (2, 35, 20, 3)
+    tasks = pd.read_parquet(out / "meta" / "tasks.parquet")
+    assert tasks.index.name == "task" and "task_index" in tasks.columns
+    episodes = pd.read_parquet(out / "meta" / "episodes" / "chunk-000" / "file-000.parquet")
+    assert list(episodes["dataset_to_index"] - episodes["dataset_from_index"]) == [24] * 8
+    assert "videos/observation.images.wrist/from_timestamp" in episodes.columns
+    stats = json.loads((out / "meta" / "stats.json").read_text())
+    assert set(stats["action"]) >= {"min", "max", "mean", "std", "count", "q01", "q10", "q50", "q90", "q99"}
+    assert np.array(stats["observation.images.wrist"]["mean"]).shape == (3, 1, 1)
+    video = cv2.VideoCapture(str(out / "videos" / "observation.images.wrist" / "chunk-000" / "file-000.mp4"))
+    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == 8 * 24

@@ -27,7 +27,7 @@ app.command("collect", help="Record scripted-expert episodes of a task into HDF5
 app.command("tasks", help="List the task settings.")(collect.tasks)
 app.command("validate", help="Check episodes and manifests against the HDF5 schema.")(data.validate)
 app.command("info", help="Summarise a dataset: episodes, success, scores, stream statistics.")(data.info)
-app.command("convert", help="Convert datasets: training store, robomimic, Diffusion Policy zarr.")(convert.convert)
+app.command("convert", help="Convert datasets: training store, LeRobot v3.0, robomimic, Diffusion Policy zarr.")(convert.convert)
 app.command("view", help="Video (or contact sheet) of an episode: RGB, tactile maps, wrench, events.")(data.view)
 app.command("doctor", help="Check Python, torch, MuJoCo, rendering, CPU threads and GPUs.")(doctor.doctor)
 

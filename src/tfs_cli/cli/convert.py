@@ -1,4 +1,4 @@
-"""`tfs convert`: episodes → the training store, robomimic HDF5, or a Diffusion Policy zarr buffer."""
+"""`tfs convert`: episodes → the training store, LeRobot v3.0, robomimic HDF5, or a Diffusion Policy zarr buffer."""
 
 from __future__ import annotations
 
@@ -10,14 +10,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from tfs_cli.errors import TfsError
 
-FORMATS = ("store", "robomimic", "zarr")
-SUFFIXES = {"store": ".h5", "robomimic": ".hdf5", "zarr": ".zarr"}
+FORMATS = ("store", "lerobot", "robomimic", "zarr")
+SUFFIXES = {"store": ".h5", "lerobot": "", "robomimic": ".hdf5", "zarr": ".zarr"}
 
 
 def convert(
     sources: list[Path] = typer.Argument(..., help="Dataset folders (from `tfs collect`)."),
     to: str = typer.Option(..., "--to", help=f"Target format: {', '.join(FORMATS)}."),
-    out: Path = typer.Option(..., "--out", help="Output: store .h5, robomimic .hdf5, zarr folder .zarr."),
+    out: Path = typer.Option(..., "--out", help="Output: store .h5, LeRobot folder, robomimic .hdf5, zarr folder .zarr."),
     valid_ratio: float = typer.Option(0.1, "--valid-ratio", min=0.0, max=0.9, help="Episodes held out for validation."),
     seed: int = typer.Option(0, "--seed", help="Seed of the train/valid split."),
 ) -> None:
@@ -30,7 +30,9 @@ def convert(
     for source in sources:
         if not source.is_dir():
             raise TfsError(f"{source} is not a dataset folder")
-    if out.suffix != SUFFIXES[to]:
+    if to == "lerobot" and out.suffix:
+        raise TfsError(f"--out {out} must be a folder name without a suffix for --to lerobot")
+    if to != "lerobot" and out.suffix != SUFFIXES[to]:
         raise TfsError(f"--out {out} must end in {SUFFIXES[to]} for --to {to}")
     total = sum(len(episode_files(s)) for s in sources)
     with Progress(TextColumn("converting"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn()) as bar:
@@ -38,6 +40,10 @@ def convert(
         step = lambda: bar.advance(task)  # noqa: E731
         if to == "store":
             summary = build_store(sources, out, valid_ratio, seed, step)
+        elif to == "lerobot":
+            from tfs_cli.data.lerobot import export_lerobot
+
+            summary = export_lerobot(sources, out, step)
         elif to == "robomimic":
             summary = export_robomimic(sources, out, valid_ratio, seed, step)
         else:
