@@ -16,7 +16,9 @@ SUFFIXES = {"store": ".h5", "lerobot": "", "robomimic": ".hdf5", "zarr": ".zarr"
 
 def convert(
     sources: list[Path] = typer.Argument(..., help="Dataset folders (from `tfs collect`)."),
-    to: str = typer.Option(..., "--to", help=f"Target format: {', '.join(FORMATS)}."),
+    to: str = typer.Option("episodes", "--to", help=f"Target format: {', '.join(FORMATS)} (episodes with --from)."),
+    source_format: str = typer.Option(None, "--from", help="Import foreign files instead: hdf5 (needs --map)."),
+    mapping: Path = typer.Option(None, "--map", help="Mapping of the foreign keys and rates to ours (YAML)."),
     out: Path = typer.Option(..., "--out", help="Output: store .h5, LeRobot folder, robomimic .hdf5, zarr folder .zarr."),
     valid_ratio: float = typer.Option(0.1, "--valid-ratio", min=0.0, max=0.9, help="Episodes held out for validation."),
     seed: int = typer.Option(0, "--seed", help="Seed of the train/valid split."),
@@ -25,6 +27,9 @@ def convert(
     from tfs_cli.data.export import export_robomimic, export_zarr
     from tfs_cli.data.store import build_store, episode_files
 
+    if source_format is not None:
+        _import(sources, source_format, mapping, out)
+        return
     if to not in FORMATS:
         raise TfsError(f"unknown format {to!r}: use one of {', '.join(FORMATS)}")
     for source in sources:
@@ -49,3 +54,20 @@ def convert(
         else:
             summary = export_zarr(sources, out, step)
     Console().print(f"wrote {out}: " + ", ".join(f"{v} {k}" for k, v in summary.items()))
+
+
+def _import(sources: list[Path], source_format: str, mapping: Path | None, out: Path) -> None:
+    from tfs_cli.data.importer import import_folder
+
+    if source_format != "hdf5":
+        raise TfsError(f"unknown --from {source_format!r}: use hdf5")
+    if mapping is None:
+        raise TfsError("--from hdf5 needs --map mapping.yaml (see examples/real_xarm_mapping.yaml)")
+    if len(sources) != 1 or not sources[0].is_dir():
+        raise TfsError("--from hdf5 takes one folder of episode files")
+    count = len(list(sources[0].iterdir()))
+    with Progress(TextColumn("importing"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn()) as bar:
+        task = bar.add_task("", total=count)
+        manifest = import_folder(sources[0], mapping, out, lambda: bar.advance(task))
+    counts = manifest.counts()
+    Console().print(f"wrote {out}: {counts['episodes']} episodes, {counts['frames']} frames (validated)")

@@ -38,7 +38,7 @@ LAYOUT: dict[str, tuple[str, dict]] = {
     "privileged/progress": ("float32", {}),
     "privileged/stage": ("int8", {}),
 }
-REQUIRED = [k for k in LAYOUT if k != "obs/rgb"]
+REQUIRED = ["obs/tactile", "obs/wrench", "obs/state", "action", "time/frame", "time/wrench"]   # the rest: sim or optional
 
 ACTION_NAMES = ["d_pos_x", "d_pos_y", "d_pos_z", "d_rot_x", "d_rot_y", "d_rot_z", "gripper_width"]
 ACTION_ABS_NAMES = ["pos_x", "pos_y", "pos_z"] + [f"rot6d_{i}" for i in range(6)] + ["gripper_width"]

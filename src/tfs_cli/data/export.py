@@ -56,7 +56,8 @@ def export_robomimic(sources: list[Path], out: Path, valid_ratio: float = 0.1, s
             dones[-1] = 1
             demo["dones"] = dones
             # not replayable simulator states (robomimic's are robosuite's): robot state and object poses
-            demo["states"] = np.concatenate([arrays["obs/state"], arrays["privileged/object_poses"].reshape(n, -1)], 1)
+            poses = arrays.get("privileged/object_poses", np.zeros((n, 0, 7)))
+            demo["states"] = np.concatenate([arrays["obs/state"], poses.reshape(n, -1)], 1)
             obs = demo.create_group("obs")
             for name, part in LOW_DIM.items():
                 obs[name] = arrays["obs/state"][:, part]

@@ -17,8 +17,8 @@ import numpy as np
 from tfs_cli.data.episode import LAYOUT, REQUIRED, SCHEMA_VERSION, TACTILE_ENCODING
 from tfs_cli.data.manifest import EPISODES, MANIFEST
 
-JSON_ATTRS = ("events", "sim", "task_params")
-ROW_SHAPES = {"obs/tactile": (2, 35, 20, 3), "obs/wrench": (6,), "obs/state": (17,), "action": (7,),
+JSON_ATTRS = ("events",)
+ROW_SHAPES = {"obs/tactile": (2, 35, 20, 3), "obs/wrench": (6,), "action": (7,),
               "action_abs": (10,), "time/frame": (), "time/wrench": (), "privileged/progress": (),
               "privileged/stage": ()}
 
@@ -81,6 +81,11 @@ def _check_array(f: h5py.File, key: str, frames: int | None, ratio: int, bad) ->
             bad("shape", f"obs/rgb has shape {shape}, expected (T, H, W, 3)")
     elif key in ROW_SHAPES and shape[1:] != ROW_SHAPES[key]:
         bad("shape", f"{key} has shape {shape}, expected (T, {', '.join(map(str, ROW_SHAPES[key]))})")
+    elif key == "obs/state":
+        names = dataset.attrs.get("names")
+        if len(shape) != 2 or names is None or len(names) != shape[1]:
+            bad("shape", f"obs/state has shape {shape} and {None if names is None else len(names)} names: "
+                         "expected (T, D) with D names")
     if frames is not None and key != "time/wrench":          # time/wrench is checked with the clocks
         rows = frames * ratio if key == "obs/wrench" else frames
         if len(dataset) != rows:

@@ -94,9 +94,9 @@ class EpisodeFrames:
         cx = int((t[k] - t[0]) / max(t[-1] - t[0], 1e-6) * (self.width - 1))
         cv2.line(plot, (cx, 0), (cx, PLOT_H), (0, 0, 0), 1)
         canvas[self.top_h + 24: self.top_h + 24 + PLOT_H] = plot
-        progress = self.arrays["privileged/progress"][k]
-        text = (f"{self.attrs.get('task')} seed {self.attrs.get('seed')}  t = {t[k]:5.2f} s  "
-                f"score {progress:.0%}  stage {self.arrays['privileged/stage'][k]}")
+        text = f"{self.attrs.get('task')} seed {self.attrs.get('seed')}  t = {t[k]:5.2f} s"
+        if "privileged/progress" in self.arrays:
+            text += f"  score {self.arrays['privileged/progress'][k]:.0%}  stage {self.arrays['privileged/stage'][k]}"
         cv2.putText(canvas, text, (6, self.top_h + 17), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1,
                     cv2.LINE_AA)
         return canvas
