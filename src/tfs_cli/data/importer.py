@@ -77,7 +77,7 @@ def import_file(path: Path, mapping: dict[str, Any], seed: int) -> Episode:
         attrs = {ours: f.attrs[theirs] for ours, theirs in mapping.get("attributes", {}).items() if theirs in f.attrs}
     start = max(t[0] for t, _ in raw.values())
     end = min(t[-1] for t, _ in raw.values())
-    frames = int(np.floor((end - start) * FRAME_HZ)) + 1
+    frames = int(np.floor((end - start) * FRAME_HZ + 1e-6)) + 1          # ticks on [start, end]
     if frames < 2:
         raise TfsError(f"{where}: the streams overlap for {max(end - start, 0):.3f} s only")
     frame_t = np.arange(frames) / FRAME_HZ
