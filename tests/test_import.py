@@ -53,7 +53,7 @@ def test_import_resamples_validates_and_resumes(tmp_path, capsys):
     arrays = episode.arrays
     frames = episode.frames
     # every stream covers 0.02 s (the camera's first image) to 2.953 s (its last): 89 frames at 30 Hz
-    assert frames == int(np.floor((0.02 + 44 / 15 - 0.02) * 30)) + 1 == 89
+    assert frames == 89
     assert arrays["obs/wrench"].shape == (4 * frames, 6) and arrays["obs/rgb"].shape[1:] == (48, 64, 3)
     np.testing.assert_allclose(np.diff(arrays["time/wrench"]), 1 / 120, atol=1e-9)
     # the wrench was linear in time: interpolation on the 120 Hz clock is exact

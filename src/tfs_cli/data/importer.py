@@ -62,9 +62,11 @@ def import_file(path: Path, mapping: dict[str, Any], seed: int) -> Episode:
     """One foreign file → one tfs Episode on the 30 Hz / 120 Hz clock."""
     unit, streams, where = float(mapping.get("time_unit", 1.0)), mapping["streams"], str(path)
     with h5py.File(path, "r") as f:
+        stamps = {name: _read(f, spec["time"], where) for name, spec in streams.items()}
+        origin = min(s[0] for s in stamps.values())       # subtract before scaling: ns since 1970 lose µs in float64
         raw = {}
         for name, spec in streams.items():
-            times = _read(f, spec["time"], where).astype(np.float64) * unit
+            times = (stamps[name] - origin).astype(np.float64) * unit
             if name == "tactile" and "keys" in spec:
                 values = np.stack([_read(f, k, where) for k in spec["keys"]], axis=1)
             else:
@@ -77,7 +79,7 @@ def import_file(path: Path, mapping: dict[str, Any], seed: int) -> Episode:
         attrs = {ours: f.attrs[theirs] for ours, theirs in mapping.get("attributes", {}).items() if theirs in f.attrs}
     start = max(t[0] for t, _ in raw.values())
     end = min(t[-1] for t, _ in raw.values())
-    frames = int(np.floor((end - start) * FRAME_HZ + 1e-6)) + 1          # ticks on [start, end]
+    frames = int(np.floor((end - start) * FRAME_HZ + 1e-4)) + 1          # ticks on [start, end]
     if frames < 2:
         raise TfsError(f"{where}: the streams overlap for {max(end - start, 0):.3f} s only")
     frame_t = np.arange(frames) / FRAME_HZ
