@@ -23,6 +23,7 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 app.add_typer(sim.app, name="sim", help="The simulated cell: render it, probe its sensors.")
+app.add_typer(data.dataset_app, name="dataset", help="Edit datasets: merge, split, drop.")
 app.command("collect", help="Record scripted-expert episodes of a task into HDF5 files.")(collect.collect)
 app.command("tasks", help="List the task settings.")(collect.tasks)
 app.command("validate", help="Check episodes and manifests against the HDF5 schema.")(data.validate)

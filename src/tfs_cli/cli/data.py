@@ -128,3 +128,41 @@ def view(
         task = bar.add_task("", total=len(frames))
         codec = write_video(frames, out, fps, lambda: bar.advance(task))
     Console().print(f"wrote {out} ({len(frames)} frames, {codec})")
+
+
+dataset_app = typer.Typer(no_args_is_help=True, help="Edit datasets: merge, split, drop.")
+
+
+@dataset_app.command("merge", help="Copy the episodes of several datasets into a new one.")
+def dataset_merge(sources: list[Path] = typer.Argument(..., help="Dataset folders."),
+                  out: Path = typer.Option(..., "--out", help="The new dataset folder.")) -> None:
+    from tfs_cli.data.edit import merge
+
+    merged = merge(sources, out)
+    Console().print(f"wrote {out}: {len(merged.episodes)} episodes from {len(sources)} datasets")
+
+
+@dataset_app.command("split", help="Record a train/valid split by episode in the manifest.")
+def dataset_split(folder: Path = typer.Argument(..., help="A dataset folder."),
+                  valid_ratio: float = typer.Option(0.1, "--valid-ratio", min=0.0, max=0.9),
+                  seed: int = typer.Option(0, "--seed")) -> None:
+    from tfs_cli.data.edit import split
+
+    splits = split(folder, valid_ratio, seed)
+    Console().print(f"{folder}: {len(splits['train'])} train, {len(splits['valid'])} valid episodes")
+
+
+@dataset_app.command("drop", help="Delete episodes by index or every failed one (file and manifest entry).")
+def dataset_drop(folder: Path = typer.Argument(..., help="A dataset folder."),
+                 index: str = typer.Option(None, "--index", help="Comma-separated indices in manifest order."),
+                 failures: bool = typer.Option(False, "--failures", help="Drop every episode that failed.")) -> None:
+    from tfs_cli.data.edit import drop
+
+    if index is None and not failures:
+        raise TfsError("say what to drop: --index 3,7 or --failures")
+    try:
+        indices = [int(i) for i in index.split(",")] if index else None
+    except ValueError:
+        raise TfsError(f"--index {index!r} must be comma-separated integers, e.g. 3,7") from None
+    dropped = drop(folder, indices, failures)
+    Console().print(f"{folder}: dropped {len(dropped)} episodes")

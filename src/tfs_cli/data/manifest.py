@@ -66,7 +66,7 @@ class Manifest:
                 "success_rate": successes / attempts if attempts else None}
 
     def save(self, folder: Path) -> None:
-        self.episodes.sort(key=lambda e: e.seed)
+        self.episodes.sort(key=lambda e: e.file)         # collect names files by seed
         data = asdict(self)
         data["counts"] = self.counts()
         data["updated"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")

@@ -48,12 +48,24 @@ def valid_episodes(count: int, valid_ratio: float, rng: np.random.Generator) -> 
     return set(rng.permutation(count)[: int(round(valid_ratio * count))].tolist())
 
 
+def _manifest_split(sources: list[Path], files: list[tuple[int, Path]]) -> set[int] | None:
+    """The valid episodes `tfs dataset split` recorded in every source's manifest, if all have one."""
+    valid_files = set()
+    for source in sources:
+        manifest = source / "dataset.json"
+        splits = json.loads(manifest.read_text()).get("task_spec", {}).get("splits") if manifest.exists() else None
+        if splits is None:
+            return None
+        valid_files |= {(source / f).resolve() for f in splits["valid"]}
+    return {i for i, (_, path) in enumerate(files) if path.resolve() in valid_files}
+
+
 def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_seed: int = 0,
                 progress: Callable[[], None] | None = None) -> dict:
     """Convert every episode of `sources` into one store file at `out`; returns a summary."""
     files = [(i, f) for i, source in enumerate(sources) for f in episode_files(source)]
     rng = np.random.default_rng(split_seed)
-    valid = valid_episodes(len(files), valid_ratio, rng)
+    valid = _manifest_split(sources, files) or valid_episodes(len(files), valid_ratio, rng)
     rows = {k: [] for k in ("start", "length", "seed", "source", "success", "score", "split")}
     sample = {k: [] for k in STAT_STREAMS}
     moments: dict[str, list[np.ndarray]] = {}
