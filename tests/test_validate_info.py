@@ -153,3 +153,15 @@ def test_view_writes_a_video_and_a_contact_sheet(tmp_path, capsys):
     assert sheet is not None and sheet.shape[0] > 200
     assert run(capsys, "view", str(path), "--out", str(tmp_path / "e.gif"))[0] == 2
     assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_image_statistics_are_exact(tmp_path):
+    folder = tmp_path / "d"
+    folder.mkdir()
+    path = make_file(folder / "e.h5")
+    with h5py.File(path) as f:
+        rgb = f["obs/rgb"][()].reshape(-1, 3).astype(np.float64)
+    stats = dataset_info(folder).as_dict()["streams"]["obs/rgb"]
+    np.testing.assert_allclose(stats["mean"], rgb.mean(0), rtol=1e-9)
+    np.testing.assert_allclose(stats["std"], rgb.std(0), rtol=1e-9)
+    assert stats["min"] == rgb.min(0).tolist() and stats["max"] == rgb.max(0).tolist()

@@ -46,6 +46,28 @@ class RunningStats:
 
 
 @dataclass
+class ByteStats:
+    """Exact per-channel statistics of uint8 rows from 256-bin histograms (fast on images)."""
+
+    counts: np.ndarray | None = None       # (channels, 256)
+
+    def add(self, rows: np.ndarray) -> None:
+        hist = np.stack([np.bincount(rows[:, c], minlength=256) for c in range(rows.shape[1])])
+        self.counts = hist if self.counts is None else self.counts + hist
+
+    def summary(self) -> dict:
+        values = np.arange(256, dtype=np.float64)
+        total = self.counts.sum(1)
+        mean = self.counts @ values / total
+        std = np.sqrt(np.maximum(self.counts @ values**2 / total - mean**2, 0.0))
+        present = self.counts > 0
+        lo = present.argmax(1)
+        hi = 255 - present[:, ::-1].argmax(1)
+        return {"count": int(total[0]), "min": lo.tolist(), "max": hi.tolist(), "mean": mean.tolist(),
+                "std": std.tolist()}
+
+
+@dataclass
 class DatasetInfo:
     episodes: int = 0
     frames: int = 0
@@ -55,7 +77,7 @@ class DatasetInfo:
     successes: int = 0
     scores: list[float] = field(default_factory=list)
     primitives: dict[str, int] = field(default_factory=dict)
-    streams: dict[str, RunningStats] = field(default_factory=dict)
+    streams: dict[str, RunningStats | ByteStats] = field(default_factory=dict)
     channels: dict[str, list[str]] = field(default_factory=dict)
 
     def as_dict(self) -> dict:
@@ -95,7 +117,7 @@ def dataset_info(path: Path, progress=None) -> DatasetInfo:
             if key not in STREAMS:
                 continue
             rows = data.reshape(-1, data.shape[-1]) if key in ("obs/tactile", "obs/rgb") else data
-            info.streams.setdefault(key, RunningStats()).add(rows)
+            info.streams.setdefault(key, ByteStats() if data.dtype == np.uint8 else RunningStats()).add(rows)
             info.channels.setdefault(key, CHANNELS.get(key) or episode.names.get(key) or
                                      [str(i) for i in range(rows.shape[1])])
         if progress is not None:
