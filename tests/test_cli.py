@@ -2,19 +2,8 @@ import json
 
 import pytest
 
+from tests.helpers import run
 from tfs_cli import __version__
-from tfs_cli.cli.app import main
-
-
-def run(capsys, *argv):
-    """(exit code, stdout, stderr) of `tfs argv...`."""
-    try:
-        main(list(argv))
-        code = 0
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_help_lists_every_group(capsys):

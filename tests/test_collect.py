@@ -9,18 +9,22 @@ import time
 
 import h5py
 
-from tfs_cli.cli.app import main
+from tests.helpers import run
 from tfs_cli.data.episode import read_episode
 
 ARGS = ["collect", "--task", "swiping", "--preset", "test", "--no-rgb", "--workers", "1"]
 
 
 def tfs(*argv):
-    try:
-        main(list(argv))
-    except SystemExit as exc:
-        return exc.code
-    return 0
+    return run(_NoCapture(), *argv)[0]
+
+
+class _NoCapture:
+    """A stand-in for pytest's capsys when the output does not matter."""
+
+    @staticmethod
+    def readouterr():
+        return type("Out", (), {"out": "", "err": ""})()
 
 
 def listed(folder) -> set[str]:

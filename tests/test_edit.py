@@ -2,7 +2,7 @@
 
 import json
 
-from tests.test_validate_info import run
+from tests.helpers import run
 from tfs_cli.data.store import TrainingStore, build_store
 from tfs_cli.data.validate import validate_path
 

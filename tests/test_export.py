@@ -6,8 +6,8 @@ import h5py
 import numpy as np
 import zarr
 
+from tests.helpers import run
 from tests.test_store import datasets  # noqa: F401  (fixture)
-from tests.test_validate_info import run
 from tfs_cli.data.export import export_robomimic
 from tfs_cli.data.store import episode_files
 

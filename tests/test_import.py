@@ -6,7 +6,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from tests.test_validate_info import run
+from tests.helpers import run
 from tfs_cli.data.episode import read_episode
 from tfs_cli.data.validate import validate_path
 

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from tests.test_validate_info import make_file, run
+from tests.helpers import run
+from tests.test_validate_info import make_file
 from tfs_cli.data.episode import read_episode
 from tfs_cli.data.store import TrainingStore, build_store
 

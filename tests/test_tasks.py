@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from tests.helpers import start_episode
 from tfs_cli.sim.cell import Cell
 from tfs_cli.sim.episode import Recorder
 from tfs_cli.sim.loop import EpisodeLoop
@@ -50,11 +51,7 @@ def test_expert_episode_completes(episodes, name):
 
 def test_wiping_keeps_force_in_band_and_contacts_the_vase(sim_cfg):
     """The expert regulates force; the tactile field sees the held tool the whole time."""
-    task = make_task(load_task_spec("wiping"), 2)
-    cell = Cell.build(sim_cfg, task.add_objects)
-    task.bind(cell)
-    loop = EpisodeLoop(cell, sim_cfg, seed=2)
-    task.reset(loop)
+    task, cell, loop = start_episode(sim_cfg, "wiping", 2)
     from tfs_cli.sim.tasks.registry import make_expert
 
     expert, forces, grip = make_expert(task, 30), [], []
@@ -74,11 +71,7 @@ def test_wiping_keeps_force_in_band_and_contacts_the_vase(sim_cfg):
 def test_a_fixed_height_wipe_fails(sim_cfg):
     """Without force regulation the vase's curvature breaks the band: a straight, level sweep
     that presses correctly at the top of the arc misses most of the path."""
-    task = make_task(load_task_spec("wiping"), 0)
-    cell = Cell.build(sim_cfg, task.add_objects)
-    task.bind(cell)
-    loop = EpisodeLoop(cell, sim_cfg, seed=0)
-    task.reset(loop)
+    task, cell, loop = start_episode(sim_cfg, "wiping", 0)
     top, rot = task.tool_pose(0.0, 0.006)    # about 4 N at the top with the sponge level
     half = task.half_angle
     for x in np.linspace(-1.0, 1.0, 240) * task.radius * np.sin(half):
@@ -119,11 +112,7 @@ def test_user_task_yaml_overrides_a_shipped_one(tmp_path):
 
 def test_locking_needs_the_pins_over_the_entries(sim_cfg):
     """Pressed down 45 degrees off the entries, the pins land on the rim: stage 0, never locked."""
-    task = make_task(load_task_spec("locking"), 3)
-    cell = Cell.build(sim_cfg, task.add_objects)
-    task.bind(cell)
-    loop = EpisodeLoop(cell, sim_cfg, seed=3)
-    task.reset(loop)
+    task, cell, loop = start_episode(sim_cfg, "locking", 3)
     for lift in np.linspace(0.03, -0.004, 90):
         loop.observe()
         loop.advance(*task.bulb_pose(np.deg2rad(45.0), lift), 0.0)
@@ -165,11 +154,7 @@ def test_wire_insertion_is_contact_constrained(sim_cfg):
 
 def test_a_tilted_tube_does_not_go_in(sim_cfg):
     """Carried straight to the rack without the adjustment, the tilted tube jams on the rim."""
-    task = make_task(load_task_spec("adjustment"), 4)
-    cell = Cell.build(sim_cfg, task.add_objects)
-    task.bind(cell)
-    loop = EpisodeLoop(cell, sim_cfg, seed=4)
-    task.reset(loop)
+    task, cell, loop = start_episode(sim_cfg, "adjustment", 4)
     rim, yaw = task.rack_pose()
     assert abs(np.rad2deg(task.tilt())) >= 10.0
     for height in np.linspace(0.03, -0.02, 200):

@@ -7,21 +7,11 @@ import h5py
 import numpy as np
 import pytest
 
+from tests.helpers import run
 from tests.test_episode_io import synthetic
-from tfs_cli.cli.app import main
 from tfs_cli.data.episode import write_episode
 from tfs_cli.data.info import dataset_info
 from tfs_cli.data.validate import validate_file, validate_path
-
-
-def run(capsys, *argv):
-    try:
-        main(list(argv))
-        code = 0
-    except SystemExit as exc:
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def make_file(path, **changes):

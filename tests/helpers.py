@@ -1,0 +1,31 @@
+"""Helpers shared by the tests."""
+
+from __future__ import annotations
+
+from tfs_cli.cli.app import main
+
+
+def run(capsys, *argv):
+    """(exit code, stdout, stderr) of `tfs argv...` run in-process."""
+    try:
+        main(list(argv))
+        code = 0
+    except SystemExit as exc:
+        code = exc.code
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def start_episode(sim_cfg: dict, name: str, seed: int):
+    """A task setting's episode at frame 0: (task, cell, loop)."""
+    from tfs_cli.sim.cell import Cell
+    from tfs_cli.sim.loop import EpisodeLoop
+    from tfs_cli.sim.tasks.registry import make_task
+    from tfs_cli.sim.tasks.spec import load_task_spec
+
+    task = make_task(load_task_spec(name), seed)
+    cell = Cell.build(sim_cfg, task.add_objects)
+    task.bind(cell)
+    loop = EpisodeLoop(cell, sim_cfg, seed=seed)
+    task.reset(loop)
+    return task, cell, loop
