@@ -68,7 +68,7 @@ def _coerce(dotted: str, reference: Any, value: Any) -> Any:
         value = type(reference)(value) if ok and isinstance(reference, float) else value
         ok = ok and (isinstance(reference, float) or float(value).is_integer())
     elif isinstance(reference, list):
-        ok = isinstance(value, list) and len(value) == len(reference)
+        ok = isinstance(value, list) and len(value) > 0 and all(isinstance(v, (int, float)) for v in value)
     else:
         ok = True
     if not ok:
@@ -115,6 +115,8 @@ def _check(preset: dict[str, Any]) -> None:
             "sim.rates must nest: physics_hz divisible by wrench_hz, wrench_hz by frame_hz (e.g. 600/120/30)"
         )
     ctrl = preset["sim"]["controller"]
+    if len(ctrl["home"]) != 7:
+        raise TfsError(f"sim.controller.home needs 7 joint angles (rad), got {len(ctrl['home'])}")
     if rates["physics_hz"] % ctrl["model_update_hz"]:
         raise TfsError("sim.controller.model_update_hz must divide sim.rates.physics_hz (e.g. 120 of 600)")
     for section in ("camera", "tactile", "wrench", "gripper"):

@@ -34,3 +34,31 @@ sim:
 render:
   width: 640               # px, third-person view of `tfs sim render`
   height: 480
+wm:                        # TacForceWM (models/wm.py); sizes here, the paper's in paper.yaml
+  dim: 128                 # latent width D
+  horizon: 8               # H, frames in a chunk
+  offset: 8                # Δ, frames ahead the chunk is forecast (267 ms at 30 Hz)
+  tokenizer:
+    channels: 32           # first CNN stage; doubles at each stride-2 level
+    levels: 2              # 35 x 20 → 9 x 5 patch tokens per finger
+    layers: 2
+    heads: 4
+  force:
+    channels: 64
+    dilations: [1, 2, 4, 8]
+  predictor:
+    layers: 3
+    heads: 4
+train_wm:
+  steps: 3000
+  batch: 32
+  lr: 0.0003
+  warmup: 200              # steps of linear warm-up before the cosine decay
+  weight_decay: 0.05
+  clip: 1.0                # gradient norm
+  lambda_dyn: 1.0
+  lambda_sig: 0.09
+  slices: 256              # SIGReg random directions per step
+  val_every: 250
+  val_batches: 8
+  seed: 0

@@ -4,3 +4,21 @@ base: cpu
 render:
   width: 1280
   height: 960
+wm:                        # 11.8M parameters, as in the paper
+  dim: 256
+  horizon: 8
+  offset: 8
+  tokenizer:
+    channels: 64
+    levels: 2
+    layers: 4
+    heads: 8
+  force:
+    channels: 128
+    dilations: [1, 2, 4, 8, 16]
+  predictor:
+    layers: 6
+    heads: 8
+train_wm:
+  steps: 150000
+  batch: 64
