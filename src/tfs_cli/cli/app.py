@@ -11,7 +11,7 @@ import typer  # noqa: E402
 from rich.console import Console  # noqa: E402
 
 from tfs_cli import __version__  # noqa: E402
-from tfs_cli.cli import collect, convert, data, doctor, sim  # noqa: E402
+from tfs_cli.cli import collect, convert, data, doctor, sim, train  # noqa: E402
 from tfs_cli.errors import TfsError  # noqa: E402
 
 app = typer.Typer(
@@ -24,6 +24,8 @@ app = typer.Typer(
 )
 app.add_typer(sim.app, name="sim", help="The simulated cell: render it, probe its sensors.")
 app.add_typer(data.dataset_app, name="dataset", help="Edit datasets: merge, split, drop.")
+app.add_typer(train.train_app, name="train", help="Train models: the tactile world model.")
+app.add_typer(train.eval_app, name="eval", help="Evaluate trained models.")
 app.command("collect", help="Record scripted-expert episodes of a task into HDF5 files.")(collect.collect)
 app.command("tasks", help="List the task settings.")(collect.tasks)
 app.command("validate", help="Check episodes and manifests against the HDF5 schema.")(data.validate)

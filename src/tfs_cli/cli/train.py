@@ -1,0 +1,92 @@
+"""`tfs train wm` and `tfs eval wm`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from tfs_cli.cli.common import OVERRIDES, PRESET
+from tfs_cli.config import load_preset
+from tfs_cli.errors import TfsError
+
+train_app = typer.Typer(no_args_is_help=True, help="Train models: the tactile world model.")
+eval_app = typer.Typer(no_args_is_help=True, help="Evaluate trained models.")
+
+
+def _store(data: list[Path], out: Path) -> Path:
+    """A training store: the given .h5, or one built from dataset folders into the run folder."""
+    if len(data) == 1 and data[0].suffix == ".h5":
+        if not data[0].is_file():
+            raise TfsError(f"{data[0]} does not exist: build it with `tfs convert DATASETS --to store --out {data[0]}`")
+        return data[0]
+    from tfs_cli.data.store import build_store
+
+    for folder in data:
+        if not folder.is_dir():
+            raise TfsError(f"{folder} is neither a training store (.h5) nor a dataset folder")
+    store = out / "store.h5"
+    if not store.exists():
+        Console().print(f"building the training store {store} from {len(data)} datasets")
+        build_store(data, store)
+    return store
+
+
+@train_app.command("wm", help="Train TacForceWM on windows from a training store (or dataset folders).")
+def train_wm(
+    data: list[Path] = typer.Option(..., "--data", help="A training store (.h5) or dataset folders."),
+    condition: str = typer.Option("wrench", "--condition", help="wrench, state, rgb or none."),
+    out: Path = typer.Option(Path("runs/wm/default"), "--out", help="Run folder."),
+    resume: bool = typer.Option(False, "--resume", help="Continue the run in --out from its last checkpoint."),
+    device: str = typer.Option("auto", "--device", help="auto, cpu, cuda or mps."),
+    preset: str = PRESET,
+    overrides: list[str] = OVERRIDES,
+) -> None:
+    from tfs_cli.models.wm import CONDITIONS
+    from tfs_cli.train.wm import train_wm as run_training
+
+    if condition not in CONDITIONS:
+        raise TfsError(f"unknown --condition {condition!r}: use one of {', '.join(CONDITIONS)}")
+    cfg = load_preset(preset, overrides or [])
+    out.mkdir(parents=True, exist_ok=True)
+    if (out / "model.safetensors").exists() and not resume:
+        raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
+    store = _store(data, out)
+    steps = cfg["train_wm"]["steps"]
+    columns = (TextColumn("[bold]training"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("loss {task.fields[loss]:.4f} mse {task.fields[mse]:.4f} sigreg {task.fields[sig]:.3f} "
+                          "· val rel-mse {task.fields[val]}"), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
+    with Progress(*columns) as bar:
+        task = bar.add_task("", total=steps, loss=0.0, mse=0.0, sig=0.0, val="–")
+
+        def on_step(step: int, parts: dict) -> None:
+            fields = {"loss": parts["loss"], "mse": parts["mse"], "sig": parts["sigreg"]}
+            if "val_rel_mse" in parts:
+                fields["val"] = f"{parts['val_rel_mse']:.3f}"
+            bar.update(task, completed=step, **fields)
+
+        final = run_training(store, cfg, condition, out, resume, on_step, device)
+    Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
+
+
+@eval_app.command("wm", help="MSE, cosine and symmetric KL between predicted and target latents.")
+def eval_wm(
+    ckpt: Path = typer.Option(..., "--ckpt", help="A run folder from `tfs train wm`."),
+    data: Path = typer.Option(..., "--data", help="A training store (.h5)."),
+    split: str = typer.Option("valid", "--split", help="valid or train."),
+    as_json: Path = typer.Option(None, "--json", help="Also write the metrics to this JSON file."),
+) -> None:
+    from tfs_cli.atomic import write_json
+    from tfs_cli.train.wm import eval_wm as run_eval
+
+    if not (ckpt / "model.safetensors").exists():
+        raise TfsError(f"{ckpt} holds no trained model (model.safetensors): train one with `tfs train wm`")
+    if split not in ("valid", "train"):
+        raise TfsError("--split must be valid or train")
+    metrics = run_eval(ckpt, data, split)
+    Console().print(json.dumps(metrics, indent=2))
+    if as_json is not None:
+        write_json(as_json, metrics)

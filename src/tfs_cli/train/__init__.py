@@ -1,0 +1,1 @@
+"""The training loop (devices, schedules, checkpoints, resume) and the per-model recipes."""

@@ -1,0 +1,115 @@
+"""The one training loop: device choice, AdamW with warm-up and cosine decay, gradient clipping,
+periodic validation, JSON-lines metrics, atomic checkpoints and bit-identical resume on CPU.
+
+A run folder holds config.yaml (everything needed to rebuild the model), model.safetensors,
+state.pt (optimizer, scheduler and step; tensors only, loaded with weights_only=True) and
+metrics.jsonl (one line per logged step).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import torch
+import yaml
+from safetensors.torch import load_file, save_file
+
+from tfs_cli.atomic import atomic_path
+
+
+def pick_device(name: str = "auto") -> torch.device:
+    if name != "auto":
+        return torch.device(name)
+    if torch.cuda.is_available():
+        return torch.device("cuda")
+    if getattr(torch.backends, "mps", None) is not None and torch.backends.mps.is_available():
+        return torch.device("mps")
+    return torch.device("cpu")
+
+
+def schedule(warmup: int, steps: int) -> Callable[[int], float]:
+    """Linear warm-up to 1, then cosine decay to 0.05 at `steps`."""
+    def factor(step: int) -> float:
+        if step < warmup:
+            return (step + 1) / warmup
+        progress = min(1.0, (step - warmup) / max(1, steps - warmup))
+        return 0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * progress))
+    return factor
+
+
+class Run:
+    """A run folder: saves and restores the model, the optimizer state and the step."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+        folder.mkdir(parents=True, exist_ok=True)
+
+    @property
+    def exists(self) -> bool:
+        return (self.folder / "model.safetensors").exists() and (self.folder / "state.pt").exists()
+
+    def save(self, model: torch.nn.Module, optimizer, scheduler, step: int, config: dict) -> None:
+        with atomic_path(self.folder / "config.yaml") as tmp:
+            tmp.write_text(yaml.safe_dump(config, sort_keys=False))
+        with atomic_path(self.folder / "model.safetensors") as tmp:
+            save_file({k: v.detach().cpu().contiguous() for k, v in model.state_dict().items()}, str(tmp))
+        with atomic_path(self.folder / "state.pt") as tmp:
+            torch.save({"optimizer": optimizer.state_dict(), "scheduler": scheduler.state_dict(), "step": step}, tmp)
+
+    def load_model(self, model: torch.nn.Module) -> None:
+        model.load_state_dict(load_file(str(self.folder / "model.safetensors")))
+
+    def load_state(self, optimizer, scheduler) -> int:
+        state = torch.load(self.folder / "state.pt", weights_only=True)
+        optimizer.load_state_dict(state["optimizer"])
+        scheduler.load_state_dict(state["scheduler"])
+        return int(state["step"])
+
+    def log(self, record: dict) -> None:
+        with open(self.folder / "metrics.jsonl", "a") as f:
+            f.write(json.dumps(record) + "\n")
+
+    def config(self) -> dict:
+        return yaml.safe_load((self.folder / "config.yaml").read_text())
+
+
+def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor, dict]],
+          validate: Callable[[], dict], cfg: dict, run: Run, config: dict, resume: bool = False,
+          device: torch.device | None = None, on_step: Callable[[int, dict], None] | None = None) -> int:
+    """Optimise `step_loss(step)` for cfg["steps"] steps; returns the last step."""
+    device = device or pick_device()
+    model.to(device)
+    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg["lr"], weight_decay=cfg["weight_decay"])
+    scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, schedule(cfg["warmup"], cfg["steps"]))
+    start = 0
+    if resume and run.exists:
+        run.load_model(model)
+        start = run.load_state(optimizer, scheduler)
+    elif (run.folder / "metrics.jsonl").exists():
+        (run.folder / "metrics.jsonl").unlink()
+    if start == 0:
+        run.log({"step": 0, **{f"val_{k}": v for k, v in validate().items()}})
+    model.train()
+    autocast = torch.autocast("cuda", dtype=torch.bfloat16) if device.type == "cuda" else torch.autocast("cpu", enabled=False)
+    for step in range(start, cfg["steps"]):
+        with autocast:
+            loss, parts = step_loss(step)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        parts["grad_norm"] = float(torch.nn.utils.clip_grad_norm_(model.parameters(), cfg["clip"]))
+        optimizer.step()
+        scheduler.step()
+        parts["lr"] = scheduler.get_last_lr()[0]
+        done = step + 1
+        if done % cfg["val_every"] == 0 or done == cfg["steps"]:
+            parts.update({f"val_{k}": v for k, v in validate().items()})
+            model.train()
+            run.save(model, optimizer, scheduler, done, config)
+        if done % 10 == 0 or "val_mse" in parts:
+            run.log({"step": done, **parts})
+        if on_step is not None:
+            on_step(done, parts)
+    return cfg["steps"]

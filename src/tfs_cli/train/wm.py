@@ -1,0 +1,95 @@
+"""The TacForceWM recipe: windows of H + Δ frames, the world-model loss, validation metrics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from tfs_cli.data.store import TrainingStore
+from tfs_cli.models.wm import TacForceWM
+from tfs_cli.train.loop import Run, pick_device, train
+from tfs_cli.train.windows import WindowSampler
+
+KEYS = ["obs/tactile", "obs/wrench", "obs/state", "obs/rgb"]
+
+
+def latent_metrics(predicted: torch.Tensor, target: torch.Tensor) -> dict[str, float]:
+    """MSE, relative MSE (over the target's variance), cosine similarity and symmetric KL.
+
+    KL_sym is taken between the softmax distributions of each predicted and target latent
+    vector over its dimensions: ½[KL(p‖q) + KL(q‖p)], averaged over vectors.
+    """
+    mse = F.mse_loss(predicted, target).item()
+    variance = target.reshape(-1, target.shape[-1]).var(0).mean().item()
+    cosine = F.cosine_similarity(predicted, target, dim=-1).mean().item()
+    log_p, log_q = F.log_softmax(predicted, -1), F.log_softmax(target, -1)
+    kl = 0.5 * ((log_p.exp() * (log_p - log_q)).sum(-1) + (log_q.exp() * (log_q - log_p)).sum(-1)).mean().item()
+    return {"mse": mse, "rel_mse": mse / max(variance, 1e-12), "cosine": cosine, "kl_sym": kl}
+
+
+def evaluate(model: TacForceWM, sampler: WindowSampler, batches: int, size: int, device: torch.device) -> dict:
+    model.eval()
+    predicted, target = [], []
+    with torch.no_grad():
+        for k in range(batches):
+            batch = {n: v.to(device) for n, v in sampler.batch(k, size).items()}
+            zhat, z = model(batch)
+            predicted.append(zhat.float().cpu())
+            target.append(z[:, model.offset: model.offset + model.horizon].float().cpu())
+    return latent_metrics(torch.cat(predicted), torch.cat(target))
+
+
+def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: bool = False,
+             on_step=None, device: str = "auto") -> dict:
+    wm_cfg, cfg = preset["wm"], preset["train_wm"]
+    torch.manual_seed(cfg["seed"])
+    store = TrainingStore(store_path)
+    length = wm_cfg["horizon"] + wm_cfg["offset"]
+    keys = KEYS if condition == "rgb" else KEYS[:3]
+    train_windows = WindowSampler(store, "train", length, keys, cfg["seed"])
+    valid_split = "valid" if len(store.split("valid")) else "train"
+    valid_windows = WindowSampler(store, valid_split, length, keys, cfg["seed"] + 1)
+    state_dim = int(store.file["frames/obs/state"].shape[1])
+    model = TacForceWM(wm_cfg, condition, state_dim)
+    run = Run(out)
+    config = {"model": "tacforcewm", "condition": condition, "state_dim": state_dim, "wm": wm_cfg, "train": cfg,
+              "store": str(store_path)}
+    dev = pick_device(device)
+
+    def step_loss(step: int):
+        batch = {n: v.to(dev) for n, v in train_windows.batch(step, cfg["batch"]).items()}
+        generator = torch.Generator().manual_seed(cfg["seed"] * 1_000_003 + step)
+        return model.loss(batch, cfg["lambda_dyn"], cfg["lambda_sig"], cfg["slices"], generator)
+
+    def validate() -> dict:
+        return evaluate(model, valid_windows, cfg["val_batches"], cfg["batch"], dev)
+
+    train(model, step_loss, validate, cfg, run, config, resume, dev, on_step)
+    final = validate()
+    store.close()
+    return final
+
+
+def load_wm(folder: Path) -> TacForceWM:
+    run = Run(folder)
+    config = run.config()
+    model = TacForceWM(config["wm"], config["condition"], config["state_dim"])
+    run.load_model(model)
+    return model.eval()
+
+
+def eval_wm(folder: Path, store_path: Path, split: str, batches: int = 32, size: int = 32) -> dict:
+    model = load_wm(folder)
+    store = TrainingStore(store_path)
+    config = Run(folder).config()
+    length = model.horizon + model.offset
+    keys = KEYS if config["condition"] == "rgb" else KEYS[:3]
+    sampler = WindowSampler(store, split, length, keys, seed=12345)
+    metrics = evaluate(model, sampler, batches, size, torch.device("cpu"))
+    store.close()
+    return {"condition": config["condition"], "split": split, **metrics,
+            "episodes": int(len(store.split(split))), "windows": batches * size, "frames_ahead": model.offset,
+            "seed": int(np.int64(12345))}

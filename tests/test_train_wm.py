@@ -1,0 +1,71 @@
+"""Training TacForceWM on real sim data: the loss falls, resume is bit-identical, eval reports."""
+
+import json
+
+import pytest
+import torch
+from safetensors.torch import load_file
+
+from tests.helpers import run
+from tfs_cli.config import load_preset
+from tfs_cli.data.episode import write_episode
+from tfs_cli.data.store import build_store
+from tfs_cli.sim.episode import Recorder
+from tfs_cli.sim.tasks.spec import load_task_spec
+from tfs_cli.train.wm import train_wm
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory, sim_cfg):
+    """A store of three short expert episodes (wiping and a primitive), no RGB."""
+    folder = tmp_path_factory.mktemp("wm") / "data"
+    (folder / "episodes").mkdir(parents=True)
+    for i, (task, seed) in enumerate((("wiping", 1), ("primitives", 2), ("wiping", 3))):
+        write_episode(folder / "episodes" / f"episode_{i:06d}.h5", Recorder(load_task_spec(task), sim_cfg, rgb=False).record(seed))
+    path = folder.parent / "store.h5"
+    build_store([folder], path, valid_ratio=0.34, split_seed=0)
+    return path
+
+
+def preset(**train):
+    cfg = load_preset("test")
+    cfg["train_wm"].update(train)
+    return cfg
+
+
+def test_training_lowers_validation_mse_by_half(store, tmp_path):
+    final = train_wm(store, preset(steps=80), "wrench", tmp_path / "run")
+    first = json.loads((tmp_path / "run" / "metrics.jsonl").read_text().splitlines()[0])
+    assert final["rel_mse"] <= 0.5 * first["val_rel_mse"]
+    assert final["cosine"] > first["val_cosine"]
+    assert {"config.yaml", "model.safetensors", "state.pt", "metrics.jsonl"} <= {p.name for p in (tmp_path / "run").iterdir()}
+
+
+def test_resume_is_bit_identical_on_cpu(store, tmp_path):
+    cfg = preset(steps=30, val_every=10)
+    train_wm(store, cfg, "wrench", tmp_path / "whole", device="cpu")
+
+    def interrupt(step, parts):
+        if step == 25:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train_wm(store, cfg, "wrench", tmp_path / "cut", on_step=interrupt, device="cpu")
+    train_wm(store, cfg, "wrench", tmp_path / "cut", resume=True, device="cpu")      # from the step-20 checkpoint
+    whole, cut = load_file(str(tmp_path / "whole" / "model.safetensors")), load_file(str(tmp_path / "cut" / "model.safetensors"))
+    assert whole.keys() == cut.keys()
+    for key in whole:
+        assert torch.equal(whole[key], cut[key]), key
+
+
+def test_cli_train_and_eval(store, tmp_path, capsys):
+    out = tmp_path / "cli"
+    code, _, err = run(capsys, "train", "wm", "--data", str(store), "--preset", "test", "--condition", "none",
+                       "--set", "train_wm.steps=20", "--out", str(out))
+    assert code == 0, err
+    assert run(capsys, "train", "wm", "--data", str(store), "--preset", "test", "--out", str(out))[0] == 2   # exists
+    code, out_text, _ = run(capsys, "eval", "wm", "--ckpt", str(out), "--data", str(store), "--json",
+                            str(tmp_path / "m.json"))
+    metrics = json.loads((tmp_path / "m.json").read_text())
+    assert code == 0 and metrics["condition"] == "none" and {"mse", "cosine", "kl_sym"} <= set(metrics)
+    assert run(capsys, "train", "wm", "--data", str(store), "--condition", "smell", "--out", str(tmp_path / "x"))[0] == 2
