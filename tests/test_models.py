@@ -58,3 +58,21 @@ def test_every_condition_runs_and_the_loss_backpropagates(condition):
     assert set(parts) == {"loss", "mse", "dyn", "sigreg"} and torch.isfinite(loss)
     predicted, z = model(batch)
     assert predicted.shape == (2, h, cfg["dim"]) and z.shape == (2, ahead, cfg["dim"])
+
+
+def test_streaming_step_matches_the_batch_forward():
+    """Frame by frame with cached latents gives the same forecast as the whole chunk at once."""
+    from tfs_cli.models.wm import StreamingWM
+
+    torch.manual_seed(0)
+    cfg = load_preset("test")["wm"]
+    model = TacForceWM(cfg).eval()
+    h = cfg["horizon"]
+    tactile, wrench = torch.randn(h + 3, 2, 35, 20, 3) * 0.2, torch.randn(h + 3, 4, 6)
+    stream = StreamingWM(model)
+    for k in range(h + 3):
+        predicted, _ = stream.step(tactile[k], wrench[k])
+    with torch.no_grad():
+        batch = {"tactile": tactile[None, 3:], "wrench": wrench[None, 3:].reshape(1, -1, 6)}
+        expected = model.predictor(model.tokenizer(batch["tactile"]), model.encode_condition(batch))[0]
+    torch.testing.assert_close(predicted, expected, rtol=1e-5, atol=1e-5)

@@ -81,3 +81,39 @@ class TacForceWM(nn.Module):
         sig = torch.stack([sigreg(z[:, t], slices, generator) for t in range(z.shape[1])]).mean()
         total = mse + lambda_dyn * dyn + lambda_sig * sig
         return total, {"loss": total.item(), "mse": mse.item(), "dyn": dyn.item(), "sigreg": sig.item()}
+
+
+class StreamingWM:
+    """Run time use of a trained world model, one control step at a time: tokenize only the newest
+    tactile frame, keep the latents of the last H frames and the wrench since the chunk's start,
+    encode the force condition, predict the chunk. `step` returns ẑ (H, D) — the forecast of the
+    latents Δ frames ahead — and z_t (D,)."""
+
+    def __init__(self, model: TacForceWM):
+        self.model = model.eval()
+        self.latents: list[torch.Tensor] = []
+        self.wrench: list[torch.Tensor] = []
+
+    @torch.inference_mode()
+    def step(self, tactile: torch.Tensor, wrench: torch.Tensor, state: torch.Tensor | None = None,
+             ) -> tuple[torch.Tensor, torch.Tensor]:
+        """tactile (2, 35, 20, 3) mm of the newest frame; wrench (4, 6) its 120 Hz samples."""
+        model, h = self.model, self.model.horizon
+        z = model.tokenizer(tactile[None])[0]
+        self.latents = (self.latents + [z])[-h:]
+        self.wrench = (self.wrench + [wrench])[-h:]
+        chunk = torch.stack(self.latents)
+        if len(chunk) < h:                                    # before H frames: repeat the first
+            pad = h - len(chunk)
+            chunk = torch.cat([chunk[:1].expand(pad, -1), chunk])
+            wrench_chunk = torch.cat([self.wrench[0][None].expand(pad, -1, -1), torch.stack(self.wrench)])
+        else:
+            wrench_chunk = torch.stack(self.wrench)
+        batch = {"tactile": chunk[None], "wrench": wrench_chunk.reshape(1, -1, 6)}
+        if model.condition == "wrench":
+            condition = model.encoder(batch["wrench"])
+        elif model.condition == "none":
+            condition = model.constant.expand(1, h, -1)
+        else:
+            raise ValueError("streaming supports the wrench and none conditions")
+        return model.predictor(chunk[None], condition)[0], z

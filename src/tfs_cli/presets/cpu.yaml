@@ -39,7 +39,7 @@ wm:                        # TacForceWM (models/wm.py); sizes here, the paper's 
   horizon: 8               # H, frames in a chunk
   offset: 8                # Δ, frames ahead the chunk is forecast (267 ms at 30 Hz)
   tokenizer:
-    channels: 32           # first CNN stage; doubles at each stride-2 level
+    channels: 16           # first CNN stage; doubles at each stride-2 level
     levels: 2              # 35 x 20 → 9 x 5 patch tokens per finger
     layers: 2
     heads: 4
