@@ -69,3 +69,18 @@ def test_cli_train_and_eval(store, tmp_path, capsys):
     metrics = json.loads((tmp_path / "m.json").read_text())
     assert code == 0 and metrics["condition"] == "none" and {"mse", "cosine", "kl_sym"} <= set(metrics)
     assert run(capsys, "train", "wm", "--data", str(store), "--condition", "smell", "--out", str(tmp_path / "x"))[0] == 2
+
+
+def test_latents_are_written_into_the_store(store, tmp_path):
+    import h5py
+
+    train_wm(store, preset(steps=10), "wrench", tmp_path / "latents")
+    with h5py.File(store) as f:
+        group = f["features/wm/latents"]
+        frames = f["frames/obs/tactile"].shape[0]
+        assert group["z"].shape == (frames, 32) and group["zhat"].shape == (frames, 32)
+        valid = group["valid"][()]
+        first_length = int(f["episodes/length"][0])
+        horizon = load_preset("test")["wm"]["horizon"]
+        assert not valid[: horizon - 1].any() and valid[horizon - 1: first_length].all()
+        assert "latents.tmp" not in f["features/wm"]

@@ -70,7 +70,50 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     train(model, step_loss, validate, cfg, run, config, resume, dev, on_step)
     final = validate()
     store.close()
+    if condition in ("wrench", "none"):
+        write_latents(model.cpu(), store_path, out.name)
     return final
+
+
+@torch.no_grad()
+def write_latents(model: TacForceWM, store_path: Path, name: str, batch: int = 256) -> None:
+    """Store z_t for every frame and ẑ_t — the forecast made at frame t of the latent at t + Δ
+    (the last element of the chunk ending at t) — under features/wm/<name>/{z, zhat, valid};
+    `valid` is False for the first H − 1 frames of each episode (no full chunk yet). The group is
+    written under a temporary name and renamed, so readers never see half of it."""
+    import h5py
+
+    model.eval()
+    h = model.horizon
+    with h5py.File(store_path, "a") as f:
+        tactile, wrench = f["frames/obs/tactile"], f["frames/obs/wrench"]
+        n, dim = tactile.shape[0], model.predictor.head.out_features
+        z = np.zeros((n, dim), np.float32)
+        for start in range(0, n, batch):
+            z[start: start + batch] = model.tokenizer(torch.from_numpy(tactile[start: start + batch])).numpy()
+        zhat, valid = np.zeros((n, dim), np.float32), np.zeros(n, bool)
+        all_wrench = torch.from_numpy(wrench[()])
+        for first, length in zip(f["episodes/start"][()], f["episodes/length"][()], strict=True):
+            ends = np.arange(first + h - 1, first + length)
+            for chunk in np.array_split(ends, max(1, len(ends) // batch + 1)):
+                if len(chunk) == 0:
+                    continue
+                rows = chunk[:, None] - np.arange(h - 1, -1, -1)[None, :]          # (B, H) frames of each chunk
+                inputs = {"tactile": torch.zeros(len(chunk)), "wrench": all_wrench[rows].reshape(len(chunk), -1, 6)}
+                predicted = model.predictor(torch.from_numpy(z[rows]), model.encode_condition(inputs))
+                zhat[chunk] = predicted[:, -1].numpy()
+                valid[chunk] = True
+        group = f.require_group("features/wm")
+        temporary = f"{name}.tmp"
+        if temporary in group:
+            del group[temporary]
+        staging = group.create_group(temporary)
+        for key, value in (("z", z), ("zhat", zhat), ("valid", valid)):
+            staging.create_dataset(key, data=value, chunks=True, compression="lzf")
+        staging.attrs.update({"offset": model.offset, "horizon": h, "condition": model.condition})
+        if name in group:
+            del group[name]
+        group.move(temporary, name)
 
 
 def load_wm(folder: Path) -> TacForceWM:
