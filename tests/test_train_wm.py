@@ -34,7 +34,7 @@ def preset(**train):
 
 
 def test_training_lowers_validation_mse_by_half(store, tmp_path):
-    final = train_wm(store, preset(steps=80), "wrench", tmp_path / "run")
+    final, _ = train_wm(store, preset(steps=80), "wrench", tmp_path / "run")
     first = json.loads((tmp_path / "run" / "metrics.jsonl").read_text().splitlines()[0])
     assert final["rel_mse"] <= 0.5 * first["val_rel_mse"]
     assert final["cosine"] > first["val_cosine"]
@@ -84,3 +84,39 @@ def test_latents_are_written_into_the_store(store, tmp_path):
         horizon = load_preset("test")["wm"]["horizon"]
         assert not valid[: horizon - 1].any() and valid[horizon - 1: first_length].all()
         assert "latents.tmp" not in f["features/wm"]
+
+
+def _ddp_rank(rank: int, store_path: str, out: str, port: int, digests) -> None:
+    """One data-parallel rank: train a few steps, report a digest of its weights."""
+    from pathlib import Path
+
+    import torch.distributed as dist
+
+    dist.init_process_group("gloo", init_method=f"tcp://127.0.0.1:{port}", rank=rank, world_size=2)
+    try:
+        _, model = train_wm(Path(store_path), preset(steps=6, val_every=6), "wrench", Path(out), device="cpu")
+        digests[rank] = [float(p.detach().double().sum()) for p in model.parameters()]
+    finally:
+        dist.destroy_process_group()
+
+
+def test_data_parallel_ranks_agree(store, tmp_path):
+    """Two gloo ranks on one machine: different batches, averaged gradients, identical weights."""
+    import socket
+
+    import torch.multiprocessing as mp
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    context = mp.get_context("spawn")
+    digests = context.Manager().dict()
+    processes = [context.Process(target=_ddp_rank, args=(r, str(store), str(tmp_path / "ddp"), port, digests))
+                 for r in range(2)]
+    for p in processes:
+        p.start()
+    for p in processes:
+        p.join(120)
+        assert p.exitcode == 0
+    assert digests[0] == digests[1]
+    assert (tmp_path / "ddp" / "model.safetensors").exists()

@@ -68,7 +68,7 @@ def train_wm(
                 fields["val"] = f"{parts['val_rel_mse']:.3f}"
             bar.update(task, completed=step, **fields)
 
-        final = run_training(store, cfg, condition, out, resume, on_step, device)
+        final, _ = run_training(store, cfg, condition, out, resume, on_step, device)
     Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
 
 

@@ -1,6 +1,10 @@
 """The one training loop: device choice, AdamW with warm-up and cosine decay, gradient clipping,
 periodic validation, JSON-lines metrics, atomic checkpoints and bit-identical resume on CPU.
 
+Data-parallel training runs under `torchrun` (any backend: nccl on GPUs, gloo on CPUs): each
+rank draws its own batches, gradients are averaged over ranks with all_reduce after every
+backward pass, so all ranks keep identical weights; only rank 0 writes the run folder.
+
 A run folder holds config.yaml (everything needed to rebuild the model), model.safetensors,
 state.pt (optimizer, scheduler and step; tensors only, loaded with weights_only=True) and
 metrics.jsonl (one line per logged step).
@@ -18,6 +22,24 @@ import yaml
 from safetensors.torch import load_file, save_file
 
 from tfs_cli.atomic import atomic_path
+
+
+def rank_and_world() -> tuple[int, int]:
+    """(rank, world size) of this process; (0, 1) outside torch.distributed."""
+    import torch.distributed as dist
+
+    if dist.is_available() and dist.is_initialized():
+        return dist.get_rank(), dist.get_world_size()
+    return 0, 1
+
+
+def average_gradients(model: torch.nn.Module, world: int) -> None:
+    import torch.distributed as dist
+
+    for parameter in model.parameters():
+        if parameter.grad is not None:
+            dist.all_reduce(parameter.grad)
+            parameter.grad /= world
 
 
 def pick_device(name: str = "auto") -> torch.device:
@@ -45,6 +67,7 @@ class Run:
 
     def __init__(self, folder: Path):
         self.folder = folder
+        self.writer = True                  # False on data-parallel ranks other than 0
         folder.mkdir(parents=True, exist_ok=True)
 
     @property
@@ -52,6 +75,8 @@ class Run:
         return (self.folder / "model.safetensors").exists() and (self.folder / "state.pt").exists()
 
     def save(self, model: torch.nn.Module, optimizer, scheduler, step: int, config: dict) -> None:
+        if not self.writer:
+            return
         with atomic_path(self.folder / "config.yaml") as tmp:
             tmp.write_text(yaml.safe_dump(config, sort_keys=False))
         with atomic_path(self.folder / "model.safetensors") as tmp:
@@ -69,6 +94,8 @@ class Run:
         return int(state["step"])
 
     def log(self, record: dict) -> None:
+        if not self.writer:
+            return
         with open(self.folder / "metrics.jsonl", "a") as f:
             f.write(json.dumps(record) + "\n")
 
@@ -81,6 +108,8 @@ def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor,
           device: torch.device | None = None, on_step: Callable[[int, dict], None] | None = None) -> int:
     """Optimise `step_loss(step)` for cfg["steps"] steps; returns the last step."""
     device = device or pick_device()
+    rank, world = rank_and_world()
+    run.writer = rank == 0
     model.to(device)
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg["lr"], weight_decay=cfg["weight_decay"])
     scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, schedule(cfg["warmup"], cfg["steps"]))
@@ -88,7 +117,7 @@ def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor,
     if resume and run.exists:
         run.load_model(model)
         start = run.load_state(optimizer, scheduler)
-    elif (run.folder / "metrics.jsonl").exists():
+    elif (run.folder / "metrics.jsonl").exists() and run.writer:
         (run.folder / "metrics.jsonl").unlink()
     if start == 0:
         run.log({"step": 0, **{f"val_{k}": v for k, v in validate().items()}})
@@ -99,6 +128,8 @@ def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor,
             loss, parts = step_loss(step)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
+        if world > 1:
+            average_gradients(model, world)
         parts["grad_norm"] = float(torch.nn.utils.clip_grad_norm_(model.parameters(), cfg["clip"]))
         optimizer.step()
         scheduler.step()

@@ -10,7 +10,7 @@ from torch.nn import functional as F
 
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.models.wm import TacForceWM
-from tfs_cli.train.loop import Run, pick_device, train
+from tfs_cli.train.loop import Run, pick_device, rank_and_world, train
 from tfs_cli.train.windows import WindowSampler
 
 KEYS = ["obs/tactile", "obs/wrench", "obs/state", "obs/rgb"]
@@ -43,13 +43,15 @@ def evaluate(model: TacForceWM, sampler: WindowSampler, batches: int, size: int,
 
 
 def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: bool = False,
-             on_step=None, device: str = "auto") -> dict:
+             on_step=None, device: str = "auto") -> tuple[dict, TacForceWM]:
+    """Train (or resume) a run; returns the final validation metrics and the trained model."""
     wm_cfg, cfg = preset["wm"], preset["train_wm"]
     torch.manual_seed(cfg["seed"])
     store = TrainingStore(store_path)
     length = wm_cfg["horizon"] + wm_cfg["offset"]
     keys = KEYS if condition == "rgb" else KEYS[:3]
-    train_windows = WindowSampler(store, "train", length, keys, cfg["seed"])
+    rank, _ = rank_and_world()
+    train_windows = WindowSampler(store, "train", length, keys, cfg["seed"] + 7919 * rank)
     valid_split = "valid" if len(store.split("valid")) else "train"
     valid_windows = WindowSampler(store, valid_split, length, keys, cfg["seed"] + 1)
     state_dim = int(store.file["frames/obs/state"].shape[1])
@@ -70,9 +72,14 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     train(model, step_loss, validate, cfg, run, config, resume, dev, on_step)
     final = validate()
     store.close()
-    if condition in ("wrench", "none"):
+    _, world = rank_and_world()
+    if world > 1:                          # every rank has closed the store before rank 0 writes to it
+        import torch.distributed as dist
+
+        dist.barrier()
+    if condition in ("wrench", "none") and rank == 0:
         write_latents(model.cpu(), store_path, out.name)
-    return final
+    return final, model
 
 
 @torch.no_grad()
