@@ -35,6 +35,25 @@ def _store(data: list[Path], out: Path) -> Path:
     return store
 
 
+def _init_distributed(device: str) -> str:
+    """Under torchrun (WORLD_SIZE > 1): join the process group (nccl on GPUs, gloo otherwise) and
+    pin this rank's GPU; returns the device to train on."""
+    import os
+
+    import torch
+    import torch.distributed as dist
+
+    if int(os.environ.get("WORLD_SIZE", "1")) <= 1 or dist.is_initialized():
+        return device
+    cuda = torch.cuda.is_available() and device in ("auto", "cuda")
+    dist.init_process_group("nccl" if cuda else "gloo")
+    if cuda:
+        local = int(os.environ.get("LOCAL_RANK", "0"))
+        torch.cuda.set_device(local)
+        return f"cuda:{local}"
+    return "cpu" if device == "auto" else device
+
+
 @train_app.command("wm", help="Train TacForceWM on windows from a training store (or dataset folders).")
 def train_wm(
     data: list[Path] = typer.Option(..., "--data", help="A training store (.h5) or dataset folders."),
@@ -51,6 +70,7 @@ def train_wm(
     if condition not in CONDITIONS:
         raise TfsError(f"unknown --condition {condition!r}: use one of {', '.join(CONDITIONS)}")
     cfg = load_preset(preset, overrides or [])
+    device = _init_distributed(device)
     out.mkdir(parents=True, exist_ok=True)
     if (out / "model.safetensors").exists() and not resume:
         raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
