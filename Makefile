@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install test lint demo probe bench-sim bench-collect bench-experts docs-figures clean
+.PHONY: install test lint demo probe bench-sim bench-collect bench-experts bench-wm-conditions docs-figures clean
 
 install: $(BIN)/tfs
 
@@ -44,6 +44,13 @@ bench-collect: install
 bench-experts: install
 	rm -rf out/experts; for task in wiping wiping_p swiping swiping_p locking insertion adjustment adjustment_p primitives; do \
 	  $(BIN)/tfs collect --task $$task --episodes 50 --keep-failures --no-rgb --out out/experts/$$task || exit 1; done
+
+# the world-model condition study (docs/results.md): >= 300 episodes of demos and primitives, cpu preset
+bench-wm-conditions: install
+	rm -rf out/wm_data; for spec in "wiping 60" "wiping_p 40" "swiping 40" "locking 40" "insertion 30" "primitives 100"; do \
+	  set -- $$spec; $(BIN)/tfs collect --task $$1 --episodes $$2 --out out/wm_data/$$1 || exit 1; done
+	$(BIN)/tfs convert out/wm_data/* --to store --out out/wm_data/store.h5 --valid-ratio 0.15
+	$(BIN)/python benchmarks/wm_conditions.py out/wm_data/store.h5 --preset cpu --out out/wm_conditions
 
 # regenerate every picture in docs/img
 docs-figures: install
