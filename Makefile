@@ -27,7 +27,9 @@ demo: install
 	$(BIN)/tfs doctor
 	$(BIN)/tfs sim render --out out/cell.png
 	$(BIN)/tfs sim probe --out out/probe
-	$(BIN)/tfs collect --task wiping_p --episodes 4 --out out/data/wiping_p
+	$(BIN)/tfs collect --task wiping_p --episodes 4 --out out/data/wiping_p --resume
+	$(BIN)/tfs validate out/data/wiping_p
+	$(BIN)/tfs view out/data/wiping_p/episodes/episode_000000.h5 --out out/wiping_p_episode0.mp4
 
 probe: install
 	$(BIN)/tfs sim probe --out out/probe
