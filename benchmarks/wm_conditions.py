@@ -1,10 +1,12 @@
 """The paper's Table II on our data: TacForceWM trained with each condition (none, rgb, state,
 wrench) on the same store and split, evaluated on the held-out episodes.
 
-    python benchmarks/wm_conditions.py STORE.h5 --preset cpu [--steps 3000] [--out runs/wm_conditions]
+    python benchmarks/wm_conditions.py STORE.h5 --preset cpu [--steps 3000] [--seeds 1]
+        [--set wm.offset=8 ...] [--out runs/wm_conditions]
 
-Prints a markdown table (MSE, relative MSE, cosine, symmetric KL) and writes it with the raw
-numbers to OUT/results.json.
+Prints a markdown table (MSE, relative MSE, cosine, symmetric KL, and skill = 1 − MSE / MSE of
+copying the present latent; mean ± std over seeds) and writes it with the raw numbers to
+OUT/results.json. Runs resume where they stopped.
 """
 
 from __future__ import annotations
@@ -13,8 +15,20 @@ import argparse
 import json
 from pathlib import Path
 
+import numpy as np
+
 from tfs_cli.config import load_preset
 from tfs_cli.train.wm import eval_wm, train_wm
+
+CONDITIONS = ("none", "rgb", "state", "wrench")
+COLUMNS = (("mse", "MSE", 4), ("rel_mse", "relative MSE", 4), ("cosine", "cosine", 4), ("kl_sym", "KL_sym", 4),
+           ("skill", "skill over copy", 3))
+
+
+def cell(values: list[float], digits: int) -> str:
+    if len(values) == 1:
+        return f"{values[0]:.{digits}f}"
+    return f"{np.mean(values):.{digits}f} ± {np.std(values, ddof=1):.{digits}f}"
 
 
 def main() -> None:
@@ -22,23 +36,30 @@ def main() -> None:
     parser.add_argument("store", type=Path)
     parser.add_argument("--preset", default="cpu")
     parser.add_argument("--steps", type=int)
+    parser.add_argument("--seeds", type=int, default=1, help="training seeds per condition (0, 1, ...)")
+    parser.add_argument("--set", action="append", default=[], dest="overrides", help="dotted.key=value")
     parser.add_argument("--out", type=Path, default=Path("runs/wm_conditions"))
     args = parser.parse_args()
-    preset = load_preset(args.preset)
-    if args.steps:
-        preset["train_wm"]["steps"] = args.steps
-    rows = {}
-    for condition in ("none", "rgb", "state", "wrench"):
-        folder = args.out / condition
-        train_wm(args.store, preset, condition, folder, resume=(folder / "state.pt").exists())
-        rows[condition] = eval_wm(folder, args.store, "valid")
-        print(condition, {k: round(v, 4) for k, v in rows[condition].items() if isinstance(v, float)}, flush=True)
-    lines = ["| condition | MSE | relative MSE | cosine | KL_sym |", "|---|---:|---:|---:|---:|"]
-    for condition, m in rows.items():
-        lines.append(f"| {condition} | {m['mse']:.4f} | {m['rel_mse']:.3f} | {m['cosine']:.3f} | {m['kl_sym']:.4f} |")
+    rows: dict[str, list[dict]] = {c: [] for c in CONDITIONS}
+    for seed in range(args.seeds):
+        preset = load_preset(args.preset, [*args.overrides, f"train_wm.seed={seed}"])
+        if args.steps:
+            preset["train_wm"]["steps"] = args.steps
+        for condition in CONDITIONS:
+            folder = args.out / condition / f"seed{seed}"
+            train_wm(args.store, preset, condition, folder, resume=(folder / "state.pt").exists())
+            rows[condition].append(eval_wm(folder, args.store, "valid"))
+            shown = {k: round(v, 4) for k, v in rows[condition][-1].items() if isinstance(v, float)}
+            print(condition, f"seed {seed}", shown, flush=True)
+    lines = ["| condition | " + " | ".join(title for _, title, _ in COLUMNS) + " |",
+             "|---|" + "---:|" * len(COLUMNS)]
+    for condition, runs in rows.items():
+        lines.append(f"| {condition} | " + " | ".join(cell([r[key] for r in runs], digits) for key, _, digits in COLUMNS)
+                     + " |")
     print("\n".join(lines))
-    (args.out / "results.json").write_text(json.dumps({"preset": args.preset, "steps": preset["train_wm"]["steps"],
-                                                       "store": str(args.store), "rows": rows}, indent=2))
+    (args.out / "results.json").write_text(json.dumps(
+        {"preset": args.preset, "overrides": args.overrides, "steps": preset["train_wm"]["steps"],
+         "seeds": args.seeds, "store": str(args.store), "rows": rows}, indent=2))
 
 
 if __name__ == "__main__":

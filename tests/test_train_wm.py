@@ -120,3 +120,27 @@ def test_data_parallel_ranks_agree(store, tmp_path):
         assert p.exitcode == 0
     assert digests[0] == digests[1]
     assert (tmp_path / "ddp" / "model.safetensors").exists()
+
+
+def test_a_model_that_copies_the_present_has_zero_skill(store):
+    """The copy baseline forecasts frame t + Δ as frame t; a predictor that returns its input does exactly that."""
+    from tfs_cli.data.store import TrainingStore
+    from tfs_cli.models.wm import TacForceWM
+    from tfs_cli.train.windows import WindowSampler
+    from tfs_cli.train.wm import KEYS, evaluate
+
+    class Copy(torch.nn.Module):
+        def forward(self, z, condition):
+            return z
+
+    cfg = load_preset("test")["wm"]
+    model = TacForceWM(cfg, "wrench")
+    training = TrainingStore(store)
+    sampler = WindowSampler(training, "valid", cfg["horizon"] + cfg["offset"], KEYS[:3], seed=0)
+    untrained = evaluate(model, sampler, 2, 4, torch.device("cpu"))
+    model.predictor = Copy()
+    copying = evaluate(model, sampler, 2, 4, torch.device("cpu"))
+    training.close()
+    assert copying["copy_mse"] > 0 and copying["mse"] == pytest.approx(copying["copy_mse"], rel=1e-6)
+    assert abs(copying["skill"]) < 1e-6
+    assert untrained["skill"] < 0                      # an untrained head is worse than copying

@@ -31,15 +31,25 @@ def latent_metrics(predicted: torch.Tensor, target: torch.Tensor) -> dict[str, f
 
 
 def evaluate(model: TacForceWM, sampler: WindowSampler, batches: int, size: int, device: torch.device) -> dict:
+    """Latent metrics of the forecast on held-out windows, and of the copy baseline.
+
+    The copy baseline forecasts each frame t + Δ as the latent of frame t; `skill` is
+    1 − MSE / copy MSE, positive when the model beats copying the present.
+    """
     model.eval()
-    predicted, target = [], []
+    predicted, target, copied = [], [], []
     with torch.no_grad():
         for k in range(batches):
             batch = {n: v.to(device) for n, v in sampler.batch(k, size).items()}
             zhat, z = model(batch)
             predicted.append(zhat.float().cpu())
             target.append(z[:, model.offset: model.offset + model.horizon].float().cpu())
-    return latent_metrics(torch.cat(predicted), torch.cat(target))
+            copied.append(z[:, : model.horizon].float().cpu())
+    target = torch.cat(target)
+    metrics = latent_metrics(torch.cat(predicted), target)
+    copy = latent_metrics(torch.cat(copied), target)
+    return {**metrics, "copy_mse": copy["mse"], "copy_cosine": copy["cosine"],
+            "skill": 1.0 - metrics["mse"] / max(copy["mse"], 1e-12)}
 
 
 def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: bool = False,
