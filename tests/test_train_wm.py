@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 import torch
 from safetensors.torch import load_file
@@ -10,9 +11,10 @@ from tests.helpers import run
 from tfs_cli.config import load_preset
 from tfs_cli.data.episode import write_episode
 from tfs_cli.data.store import build_store
+from tfs_cli.models.wm import StreamingWM
 from tfs_cli.sim.episode import Recorder
 from tfs_cli.sim.tasks.spec import load_task_spec
-from tfs_cli.train.wm import train_wm
+from tfs_cli.train.wm import load_wm, train_wm
 
 
 @pytest.fixture(scope="module")
@@ -78,12 +80,19 @@ def test_latents_are_written_into_the_store(store, tmp_path):
     with h5py.File(store) as f:
         group = f["features/wm/latents"]
         frames = f["frames/obs/tactile"].shape[0]
-        assert group["z"].shape == (frames, 32) and group["zhat"].shape == (frames, 32)
-        valid = group["valid"][()]
-        first_length = int(f["episodes/length"][0])
         horizon = load_preset("test")["wm"]["horizon"]
-        assert not valid[: horizon - 1].any() and valid[horizon - 1: first_length].all()
+        assert group["z"].shape == (frames, 32) and group["zhat"].shape == (frames, horizon, 32)
+        assert group.attrs["checkpoint"].startswith("sha256:")
         assert "latents.tmp" not in f["features/wm"]
+        z, zhat = group["z"][()], group["zhat"][()].astype(np.float32)
+        tactile, wrench = f["frames/obs/tactile"][:frames], f["frames/obs/wrench"][:frames]
+        first_length = int(f["episodes/length"][0])
+    model = load_wm(tmp_path / "latents")
+    stream = StreamingWM(model)
+    for t in range(min(first_length, horizon + 3)):       # the run-time path gives the stored latents
+        predicted, latent = stream.step(torch.from_numpy(tactile[t]), torch.from_numpy(wrench[t]))
+        assert np.allclose(latent.numpy(), z[t], atol=1e-5)
+        assert np.allclose(predicted.numpy(), zhat[t], atol=2e-3 * (1 + np.abs(zhat[t]).max()))
 
 
 def _ddp_rank(rank: int, store_path: str, out: str, port: int, digests) -> None:

@@ -11,7 +11,7 @@ import typer  # noqa: E402
 from rich.console import Console  # noqa: E402
 
 from tfs_cli import __version__  # noqa: E402
-from tfs_cli.cli import collect, convert, data, doctor, sim, train  # noqa: E402
+from tfs_cli.cli import collect, convert, data, doctor, report, sim, train  # noqa: E402
 from tfs_cli.errors import TfsError  # noqa: E402
 
 app = typer.Typer(
@@ -33,6 +33,7 @@ app.command("info", help="Summarise a dataset: episodes, success, scores, stream
 app.command("convert", help="Convert datasets: training store, LeRobot v3.0, robomimic, Diffusion Policy zarr.")(convert.convert)
 app.command("view", help="Video (or contact sheet) of an episode: RGB, tactile maps, wrench, events.")(data.view)
 app.command("doctor", help="Check Python, torch, MuJoCo, rendering, CPU threads and GPUs.")(doctor.doctor)
+app.command("report", help="Tables I–III, inference rates and paired tests from benchmark results.")(report.report)
 
 
 def _version(value: bool) -> None:

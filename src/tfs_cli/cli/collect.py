@@ -19,7 +19,7 @@ from tfs_cli.errors import TfsError
 def collect(
     task: str = typer.Option(..., "--task", help="Task setting (see `tfs tasks`) or a task YAML file."),
     episodes: int = typer.Option(50, "--episodes", min=1, help="Episodes to hold when done (successes, unless --keep-failures)."),
-    out: Path = typer.Option(None, "--out", help="Dataset folder [default: data/<task>]."),
+    out: Path = typer.Option(None, "--out", help="Dataset folder (default: data/<task>)."),
     seed: int = typer.Option(0, "--seed", help="First seed; episode seeds are seed, seed+1, ..."),
     workers: int = typer.Option(min(2, os.cpu_count() or 1), "--workers", min=1, help="Recording processes."),
     resume: bool = typer.Option(False, "--resume", help="Continue an existing dataset to --episodes."),

@@ -101,7 +101,7 @@ def info(
 
 def view(
     episode: Path = typer.Argument(..., help="An episode .h5 file."),
-    out: Path = typer.Option(None, "--out", help="Video to write (.mp4) [default: the episode's name]."),
+    out: Path = typer.Option(None, "--out", help="Video to write (.mp4) (default: the episode's name)."),
     png: bool = typer.Option(False, "--png", help="Write a contact sheet of 8 frames (.png) instead of a video."),
     fps: float = typer.Option(30.0, "--fps", min=1.0, help="Frames per second of the video."),
 ) -> None:

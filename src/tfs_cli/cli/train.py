@@ -13,12 +13,40 @@ from tfs_cli.cli.common import OVERRIDES, PRESET
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
 
-train_app = typer.Typer(no_args_is_help=True, help="Train models: the tactile world model.")
+train_app = typer.Typer(no_args_is_help=True, help="Train models: the tactile world model and the policies.")
 eval_app = typer.Typer(no_args_is_help=True, help="Evaluate trained models.")
 
 
-def _store(data: list[Path], out: Path) -> Path:
-    """A training store: the given .h5, or one built from dataset folders into the run folder."""
+DATA = Path("data")
+
+
+def _default_store() -> Path:
+    """data/store.h5 over every dataset folder under data/ (the working-folder convention),
+    rebuilt when the set of datasets changed."""
+    import json
+
+    import h5py
+
+    from tfs_cli.data.store import build_store
+
+    folders = sorted(p for p in DATA.glob("*") if (p / "dataset.json").exists())
+    if not folders:
+        raise TfsError("no datasets under data/: record some with `tfs collect --task TASK`, or pass --data")
+    store = DATA / "store.h5"
+    if store.exists():
+        with h5py.File(store, "r") as f:
+            if sorted(json.loads(f.attrs.get("sources", "[]"))) == [str(p) for p in folders]:
+                return store
+    Console().print(f"building the training store {store} from {len(folders)} datasets")
+    build_store(folders, store)
+    return store
+
+
+def _store(data: list[Path] | None, out: Path) -> Path:
+    """A training store: the given .h5, one built from dataset folders into the run folder, or
+    the default data/store.h5."""
+    if not data:
+        return _default_store()
     if len(data) == 1 and data[0].suffix == ".h5":
         if not data[0].is_file():
             raise TfsError(f"{data[0]} does not exist: build it with `tfs convert DATASETS --to store --out {data[0]}`")
@@ -56,7 +84,8 @@ def _init_distributed(device: str) -> str:
 
 @train_app.command("wm", help="Train TacForceWM on windows from a training store (or dataset folders).")
 def train_wm(
-    data: list[Path] = typer.Option(..., "--data", help="A training store (.h5) or dataset folders."),
+    data: list[Path] = typer.Option(None, "--data", help="A training store (.h5) or dataset folders (default: "
+                                    "data/store.h5 over every dataset under data/)."),
     condition: str = typer.Option("wrench", "--condition", help="wrench, state, rgb or none."),
     out: Path = typer.Option(Path("runs/wm/default"), "--out", help="Run folder."),
     resume: bool = typer.Option(False, "--resume", help="Continue the run in --out from its last checkpoint."),
@@ -89,6 +118,57 @@ def train_wm(
             bar.update(task, completed=step, **fields)
 
         final, _ = run_training(store, cfg, condition, out, resume, on_step, device)
+    Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
+
+
+@train_app.command("policy", help="Train a policy (TacForeSight, an ablation or a baseline) for one task setting.")
+def train_policy(
+    method: str = typer.Option("tacforesight", "--method", help="tacforesight, an ablation or a baseline (dp, ...)."),
+    task: str = typer.Option(None, "--task", help="Task setting; perturbation settings add their nominal demos "
+                             "(default: the --out folder's name when it is a setting, else every episode)."),
+    data: list[Path] = typer.Option(None, "--data", help="A training store (.h5) or dataset folders (default: "
+                                    "data/store.h5 over every dataset under data/)."),
+    wm: Path = typer.Option(None, "--wm", help="World-model run (default: runs/wm/default; runs/wm/none for "
+                            "no_force_condition)."),
+    out: Path = typer.Option(None, "--out", help="Run folder (default: runs/policy/METHOD/TASK)."),
+    vision_weights: str = typer.Option(None, "--vision-weights", help="DINOv2-small weights file (dinov2_small "
+                                       "presets; else $TFS_DINOV2_WEIGHTS)."),
+    resume: bool = typer.Option(False, "--resume", help="Continue the run in --out from its last checkpoint."),
+    device: str = typer.Option("auto", "--device", help="auto, cpu, cuda or mps."),
+    preset: str = PRESET,
+    overrides: list[str] = OVERRIDES,
+) -> None:
+    from tfs_cli.policies.registry import get_method
+    from tfs_cli.sim.tasks.registry import TASK_SETTINGS
+    from tfs_cli.train.policy import train_policy as run_training
+    from tfs_cli.train.policy import training_tasks
+
+    spec = get_method(method)
+    cfg = load_preset(preset, overrides or [])
+    if task is not None and task not in TASK_SETTINGS:
+        raise TfsError(f"unknown --task {task!r}: use one of {', '.join(TASK_SETTINGS)}")
+    out = out or Path("runs/policy") / method / (task or "all")
+    task = task or (out.name if out.name in TASK_SETTINGS else None)
+    device = _init_distributed(device)
+    if (out / "model.safetensors").exists() and not resume:
+        raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
+    store = _store(data, out)
+    wm_folder = wm or (Path(spec.world_model) if spec.world_model else None)
+    steps = cfg["train_policy"]["steps"]
+    columns = (TextColumn(f"[bold]{method}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("loss {task.fields[loss]:.4f} · val action error {task.fields[val]}"), TimeElapsedColumn(),
+               TextColumn("ETA"), TimeRemainingColumn())
+    with Progress(*columns) as bar:
+        progress = bar.add_task("", total=steps, loss=0.0, val="–")
+
+        def on_step(step: int, parts: dict) -> None:
+            fields = {"loss": parts["loss"]}
+            if "val_action_error" in parts:
+                fields["val"] = f"{parts['val_action_error']:.4f}"
+            bar.update(progress, completed=step, **fields)
+
+        final, _ = run_training(store, cfg, method, out, training_tasks(task) if task else None, wm_folder, resume,
+                                on_step, device, vision_weights)
     Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
 
 

@@ -11,7 +11,8 @@ Layout (`store.h5`):
   stats/<stream>/<s> per-channel count, mean, std, min, max, q01, q99 over the train split
   features/          cached features of frozen models (world-model latents, vision features);
                      later trainers add to it
-Root attributes: schema_version, sources (JSON: dataset folders), valid_ratio, split_seed.
+Root attributes: schema_version, sources (JSON: dataset folders), tasks (JSON: each source's task
+setting), valid_ratio, split_seed.
 Written under a temporary name and renamed when complete.
 """
 
@@ -41,6 +42,14 @@ def episode_files(source: Path) -> list[Path]:
     if not files:
         raise TfsError(f"{source} holds no episode files: give dataset folders made by `tfs collect`")
     return files
+
+
+def source_task(source: Path) -> str:
+    """The task setting a dataset folder holds (its manifest's `task`, else the folder name)."""
+    manifest = source / "dataset.json"
+    if manifest.exists():
+        return json.loads(manifest.read_text()).get("task", source.name)
+    return source.name
 
 
 def valid_episodes(count: int, valid_ratio: float, rng: np.random.Generator) -> set[int]:
@@ -116,6 +125,7 @@ def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_
             _write_stats(store, key, np.stack(parts), np.concatenate(sample[key]))
         store.create_group("features")
         store.attrs.update({"schema_version": STORE_SCHEMA, "sources": json.dumps([str(s) for s in sources]),
+                            "tasks": json.dumps([source_task(s) for s in sources]),
                             "valid_ratio": valid_ratio, "split_seed": split_seed})
     return {"episodes": len(files), "frames": total, "valid": len(valid)}
 
@@ -156,6 +166,18 @@ class TrainingStore:
     @property
     def streams(self) -> list[str]:
         return [k for k in STREAMS if f"frames/{k}" in self.file]
+
+    @property
+    def tasks(self) -> list[str]:
+        """The task setting of each source dataset (index = episodes["source"])."""
+        if "tasks" in self.file.attrs:
+            return json.loads(self.file.attrs["tasks"])
+        return [Path(s).name for s in json.loads(self.file.attrs["sources"])]
+
+    def task_episodes(self, tasks: list[str], split: str) -> np.ndarray:
+        """Episode indices of `split` whose dataset holds one of `tasks`."""
+        sources = [i for i, task in enumerate(self.tasks) if task in tasks]
+        return np.intersect1d(self.split(split), np.flatnonzero(np.isin(self.episodes["source"], sources)))
 
     def split(self, name: str) -> np.ndarray:
         """Episode indices of the `train` or `valid` split."""

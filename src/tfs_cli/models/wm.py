@@ -84,36 +84,36 @@ class TacForceWM(nn.Module):
 
 
 class StreamingWM:
-    """Run time use of a trained world model, one control step at a time: tokenize only the newest
-    tactile frame, keep the latents of the last H frames and the wrench since the chunk's start,
-    encode the force condition, predict the chunk. `step` returns ẑ (H, D) — the forecast of the
-    latents Δ frames ahead — and z_t (D,)."""
+    """Run time use of a trained world model, one control step at a time, for B environments:
+    tokenize only the newest tactile frames, keep the latents and wrench of the last H frames
+    (before H frames, the first repeats), encode the condition, predict the chunk. `step` returns
+    ẑ (B, H, D) — the forecast of the latents Δ frames ahead — and z_t (B, D); unbatched inputs
+    give unbatched outputs."""
 
     def __init__(self, model: TacForceWM):
+        if model.condition not in ("wrench", "none"):
+            raise ValueError("streaming supports the wrench and none conditions")
         self.model = model.eval()
         self.latents: list[torch.Tensor] = []
         self.wrench: list[torch.Tensor] = []
 
+    def reset(self) -> None:
+        self.latents, self.wrench = [], []
+
     @torch.inference_mode()
-    def step(self, tactile: torch.Tensor, wrench: torch.Tensor, state: torch.Tensor | None = None,
-             ) -> tuple[torch.Tensor, torch.Tensor]:
-        """tactile (2, 35, 20, 3) mm of the newest frame; wrench (4, 6) its 120 Hz samples."""
+    def step(self, tactile: torch.Tensor, wrench: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """tactile (B, 2, 35, 20, 3) mm of the newest frames; wrench (B, 4, 6) their 120 Hz samples."""
+        single = tactile.ndim == 4
+        if single:
+            tactile, wrench = tactile[None], wrench[None]
         model, h = self.model, self.model.horizon
-        z = model.tokenizer(tactile[None])[0]
-        self.latents = (self.latents + [z])[-h:]
-        self.wrench = (self.wrench + [wrench])[-h:]
-        chunk = torch.stack(self.latents)
-        if len(chunk) < h:                                    # before H frames: repeat the first
-            pad = h - len(chunk)
-            chunk = torch.cat([chunk[:1].expand(pad, -1), chunk])
-            wrench_chunk = torch.cat([self.wrench[0][None].expand(pad, -1, -1), torch.stack(self.wrench)])
-        else:
-            wrench_chunk = torch.stack(self.wrench)
-        batch = {"tactile": chunk[None], "wrench": wrench_chunk.reshape(1, -1, 6)}
+        z = model.tokenizer(tactile)
+        self.latents = (self.latents or [z] * h)[1:] + [z]
+        self.wrench = (self.wrench or [wrench] * h)[1:] + [wrench]
+        chunk = torch.stack(self.latents, dim=1)                                   # (B, H, D)
         if model.condition == "wrench":
-            condition = model.encoder(batch["wrench"])
-        elif model.condition == "none":
-            condition = model.constant.expand(1, h, -1)
+            condition = model.encoder(torch.cat(self.wrench, dim=1))               # (B, 4H, 6) → (B, H, D)
         else:
-            raise ValueError("streaming supports the wrench and none conditions")
-        return model.predictor(chunk[None], condition)[0], z
+            condition = model.constant.expand(len(z), h, -1)
+        predicted = model.predictor(chunk, condition)
+        return (predicted[0], z[0]) if single else (predicted, z)

@@ -62,3 +62,38 @@ train_wm:
   val_every: 250
   val_batches: 8
   seed: 0
+policy:                    # the policies (models/policy.py and the baselines); the paper's sizes in paper.yaml
+  vision:
+    name: small_cnn        # small_cnn (trained), resnet18 (trained, GroupNorm) or dinov2_small (frozen, cached)
+    dim: 64                # feature width of small_cnn
+    crop: 0.9              # random-crop side fraction of trained encoders (centre crop at run time)
+    image_size: 224        # px, DINOv2 input side
+  obs_steps: 1             # RGB frames in the observation (the current one)
+  state_history: 2         # K, proprio states in the history (current and previous)
+  horizon: 16              # L, actions per predicted chunk (533 ms)
+  execute: 8               # n, actions executed before re-planning
+  width: 128               # d, common width of the tactile, vision and fused features
+  heads: 4                 # cross-attention heads
+  cond_dim: 256            # condition encoder output
+  unet:
+    down_dims: [64, 128, 256]
+    kernel: 5
+    step_embed: 64
+  flow_steps: 10           # Euler steps of the flow ODE at inference
+  time_law: beta           # flow-matching time law: beta (favours the noisy end) or uniform
+train_policy:
+  steps: 3000
+  batch: 64
+  lr: 0.0003
+  warmup: 200
+  weight_decay: 0.000001
+  clip: 1.0
+  ema: 0.999               # EMA decay cap; the decay ramps as 1 − (1 + step)^−0.75 up to it
+  val_every: 500
+  val_batches: 4
+  seed: 0
+bench:                     # `tfs bench` (bench/); docs/benchmark.md
+  trials: 20               # trials per method and task setting (the paper's 20)
+  seed_base: 100000        # trial k of every setting runs seed seed_base + k (collect's seeds start at 0)
+  batch: 10                # trials of one setting stepped in lockstep per job (policy calls shared)
+  device: cpu              # torch device the policies run on (cpu, cuda, mps)

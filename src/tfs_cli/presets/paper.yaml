@@ -22,3 +22,20 @@ wm:                        # 11.8M parameters, as in the paper
 train_wm:
   steps: 150000
   batch: 64
+policy:                    # 68.9M parameters with the frozen DINOv2-small (22.1M), as in the paper
+  vision:
+    name: dinov2_small
+  width: 512
+  heads: 8
+  cond_dim: 672
+  unet:
+    down_dims: [192, 384, 768]
+    step_embed: 128
+train_policy:
+  steps: 60000
+  batch: 128
+  lr: 0.0001
+  warmup: 500
+  ema: 0.9999
+  val_every: 2000
+  val_batches: 8

@@ -26,3 +26,25 @@ train_wm:
   slices: 64
   val_every: 50
   val_batches: 2
+policy:
+  vision:
+    dim: 16
+  horizon: 8
+  execute: 4
+  width: 32
+  heads: 2
+  cond_dim: 64
+  unet:
+    down_dims: [32, 64]
+    step_embed: 16
+train_policy:
+  steps: 200
+  batch: 32
+  lr: 0.002
+  warmup: 10
+  ema: 0.9
+  val_every: 100
+  val_batches: 2
+bench:
+  trials: 2
+  batch: 2

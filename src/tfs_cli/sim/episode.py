@@ -6,8 +6,8 @@ import numpy as np
 
 from tfs_cli import __version__
 from tfs_cli.data.episode import ACTION_ABS_NAMES, ACTION_NAMES, SCHEMA_VERSION, Episode
+from tfs_cli.sim.actions import action_from_command
 from tfs_cli.sim.cell import Cell
-from tfs_cli.sim.controller import rotation_error
 from tfs_cli.sim.loop import STATE_NAMES, EpisodeLoop, Recording, SimulationUnstable
 from tfs_cli.sim.sensors.camera import Camera
 from tfs_cli.sim.tasks.registry import make_expert, make_task
@@ -42,8 +42,6 @@ class Recorder:
             task.before_frame(loop)
             frame = loop.observe()
             pos, rot, width = expert.act(frame)
-            tcp_pos = frame.state[:3].astype(float)
-            tcp_rot = cell.data.site_xmat[cell.tcp_site].reshape(3, 3).copy()
             poses.append(task.object_poses())
             try:
                 loop.advance(pos, rot, width)
@@ -51,7 +49,7 @@ class Recorder:
                 poses.pop()
                 failure = f"unstable simulation: {exc}"
                 break
-            actions.append(np.r_[pos - tcp_pos, rotation_error(tcp_rot, rot), width])
+            actions.append(action_from_command(pos, rot, width, frame.state))
             targets.append(np.r_[pos, rot[:, 0], rot[:, 1], width])
             task.after_frame(loop)
             recording.frames.append(frame)

@@ -88,16 +88,17 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
 
         dist.barrier()
     if condition in ("wrench", "none") and rank == 0:
-        write_latents(model.cpu(), store_path, out.name)
+        write_latents(model.cpu(), store_path, out.resolve().name, checkpoint_hash(out))
     return final, model
 
 
 @torch.no_grad()
-def write_latents(model: TacForceWM, store_path: Path, name: str, batch: int = 256) -> None:
-    """Store z_t for every frame and ẑ_t — the forecast made at frame t of the latent at t + Δ
-    (the last element of the chunk ending at t) — under features/wm/<name>/{z, zhat, valid};
-    `valid` is False for the first H − 1 frames of each episode (no full chunk yet). The group is
-    written under a temporary name and renamed, so readers never see half of it."""
+def write_latents(model: TacForceWM, store_path: Path, name: str, checkpoint: str = "", batch: int = 256) -> None:
+    """Store the world model's view of every frame t under features/wm/<name>: `z` (N, D) float32,
+    z_t; `zhat` (N, H, D) float16, the chunk forecast made at t (ẑ_{t−H+1+Δ .. t+Δ}). Chunks that
+    reach before an episode's first frame repeat that frame, as `StreamingWM` does at run time.
+    The group is written under a temporary name and renamed, so readers never see half of it;
+    `checkpoint` (the model file's hash) is kept as an attribute to detect stale latents."""
     import h5py
 
     model.eval()
@@ -108,29 +109,49 @@ def write_latents(model: TacForceWM, store_path: Path, name: str, batch: int = 2
         z = np.zeros((n, dim), np.float32)
         for start in range(0, n, batch):
             z[start: start + batch] = model.tokenizer(torch.from_numpy(tactile[start: start + batch])).numpy()
-        zhat, valid = np.zeros((n, dim), np.float32), np.zeros(n, bool)
+        zhat = np.zeros((n, h, dim), np.float16)
         all_wrench = torch.from_numpy(wrench[()])
         for first, length in zip(f["episodes/start"][()], f["episodes/length"][()], strict=True):
-            ends = np.arange(first + h - 1, first + length)
-            for chunk in np.array_split(ends, max(1, len(ends) // batch + 1)):
+            frames = np.arange(first, first + length)
+            for chunk in np.array_split(frames, max(1, len(frames) // batch + 1)):
                 if len(chunk) == 0:
                     continue
-                rows = chunk[:, None] - np.arange(h - 1, -1, -1)[None, :]          # (B, H) frames of each chunk
+                rows = np.maximum(chunk[:, None] - np.arange(h - 1, -1, -1)[None, :], first)   # (B, H)
                 inputs = {"tactile": torch.zeros(len(chunk)), "wrench": all_wrench[rows].reshape(len(chunk), -1, 6)}
-                predicted = model.predictor(torch.from_numpy(z[rows]), model.encode_condition(inputs))
-                zhat[chunk] = predicted[:, -1].numpy()
-                valid[chunk] = True
+                zhat[chunk] = model.predictor(torch.from_numpy(z[rows]), model.encode_condition(inputs)).numpy()
         group = f.require_group("features/wm")
         temporary = f"{name}.tmp"
         if temporary in group:
             del group[temporary]
         staging = group.create_group(temporary)
-        for key, value in (("z", z), ("zhat", zhat), ("valid", valid)):
-            staging.create_dataset(key, data=value, chunks=True, compression="lzf")
-        staging.attrs.update({"offset": model.offset, "horizon": h, "condition": model.condition})
+        staging.create_dataset("z", data=z, chunks=True, compression="lzf")
+        staging.create_dataset("zhat", data=zhat, chunks=(min(n, 256), h, dim), compression="lzf")
+        staging.attrs.update({"offset": model.offset, "horizon": h, "condition": model.condition,
+                              "checkpoint": checkpoint})
         if name in group:
             del group[name]
         group.move(temporary, name)
+
+
+def checkpoint_hash(folder: Path) -> str:
+    """sha256 of a run's model.safetensors, as `sha256:<hex>`."""
+    import hashlib
+
+    digest = hashlib.sha256((folder / "model.safetensors").read_bytes()).hexdigest()
+    return f"sha256:{digest}"
+
+
+def ensure_latents(store_path: Path, wm_folder: Path) -> str:
+    """The store key of `wm_folder`'s latents, computing them first when absent or stale."""
+    import h5py
+
+    name, digest = wm_folder.resolve().name, checkpoint_hash(wm_folder)
+    with h5py.File(store_path, "r") as f:
+        group = f.get(f"features/wm/{name}")
+        fresh = group is not None and group.attrs.get("checkpoint") == digest
+    if not fresh:
+        write_latents(load_wm(wm_folder), store_path, name, digest)
+    return f"features/wm/{name}"
 
 
 def load_wm(folder: Path) -> TacForceWM:

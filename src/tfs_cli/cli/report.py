@@ -1,0 +1,105 @@
+"""`tfs report`: the paper's tables (I, II, III), inference rates and paired tests from benchmark records."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from tfs_cli.errors import TfsError
+
+DEFAULT_RESULTS = Path("results/latest")
+SUFFIXES = {".md": "markdown", ".tex": "latex", ".csv": "csv", ".html": "html", ".htm": "html"}
+
+
+def _format(fmt: str | None, out: Path | None) -> str:
+    from tfs_cli.report.render import FORMATS
+
+    if fmt is None:
+        return SUFFIXES.get(out.suffix.lower(), "markdown") if out else "markdown"
+    if fmt not in FORMATS:
+        raise TfsError(f"--format {fmt} is not one of {', '.join(FORMATS)}")
+    return fmt
+
+
+def _sources(results: list[Path] | None, wm_eval: list[Path]) -> list[Path]:
+    if results:
+        return results
+    if not DEFAULT_RESULTS.exists():
+        if wm_eval:
+            return []
+        raise TfsError(f"{DEFAULT_RESULTS} does not exist: give result folders, e.g. `tfs report results/<name>`, "
+                       "or run the benchmark first")
+    return [DEFAULT_RESULTS]
+
+
+def report(
+    results: list[Path] = typer.Argument(None, metavar="RESULTS",
+                                         help="Result folders holding trials.jsonl (default results/latest); "
+                                              "a later folder's trial replaces an earlier one's."),
+    fmt: str = typer.Option(None, "--format", help="markdown, latex, csv or html (default: from --out's suffix, "
+                                                   "else markdown)."),
+    with_paper: bool = typer.Option(False, "--paper", help="Show the paper's published numbers beside ours."),
+    paired: bool = typer.Option(False, "--paired", help="Add paired sign-flip tests of each method against Ours."),
+    out: Path = typer.Option(None, "--out", help="Write the report to this file (default: standard output)."),
+    figures: Path = typer.Option(None, "--figures", help="Write the Table I bar chart (PNG and PDF) into this folder."),
+    wm_eval: list[Path] = typer.Option(None, "--wm-eval", metavar="JSON", help="A `tfs eval wm --json` file or the results.json of "
+                                                               "benchmarks/wm_conditions.py, for Table II (repeatable)."),
+    metric: str = typer.Option("score", "--metric", help="score (completion score) or success (success rate)."),
+) -> None:
+    """Tables I–III, inference rates and (--paired) significance tests, with 95% intervals."""
+    from tfs_cli.atomic import atomic_path
+    from tfs_cli.report import tables as t
+    from tfs_cli.report.figures import table_chart
+    from tfs_cli.report.records import Records, load_records
+    from tfs_cli.report.render import render
+    from tfs_cli.report.wmeval import load_wm_evals
+
+    fmt = _format(fmt, out)
+    if metric not in ("score", "success"):
+        raise TfsError(f"--metric {metric} is not one of score, success")
+    wm_eval = wm_eval or []
+    sources = _sources(results, wm_eval)
+    records = load_records(sources) if sources else Records([], [])
+    evals, wm_warnings = load_wm_evals(wm_eval)
+    trials = records.trials
+    if not trials and not evals:
+        raise TfsError(f"{', '.join(map(str, sources))}: no trial records yet: let the benchmark finish a trial, "
+                       "or give other result folders")
+    methods = {x.method for x in trials if x.setting in t.SETTINGS}
+    tables = []
+    table1 = table3 = None
+    if methods & {*t.TABLE_I_METHODS, t.EXPERT[0]}:
+        table1 = t.table_one(trials, metric, with_paper)
+        tables += [table1] + ([t.table_paired(trials, table1, metric)] if paired else [])
+    if evals:
+        tables.append(t.table_two(evals, with_paper))
+    if methods & (set(t.TABLE_III_METHODS) - {"tacforesight"}):
+        table3 = t.table_three(trials, metric, with_paper)
+        tables += [table3] + ([t.table_paired(trials, table3, metric)] if paired else [])
+    rates = t.table_rates(trials, with_paper)
+    tables += [rates] if rates else []
+
+    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    for warning in records.warnings + wm_warnings + t.unknown_names(trials):
+        err.print(f"[yellow]warning:[/] {escape(warning)}")
+    images: dict[str, bytes] = {}
+    if figures is not None:
+        if table1 is None:
+            err.print("[yellow]warning:[/] no Table I records, so no bar chart")
+        else:
+            png, pdf = table_chart(table1, figures)
+            images[table1.title] = png.read_bytes()
+            err.print(f"wrote {escape(str(png))}, {escape(str(pdf))}")
+    preamble = [f"{len(trials)} trials from {', '.join(map(str, sources))}" if sources else "no trial records"]
+    preamble += [f"world-model evaluations: {', '.join(map(str, wm_eval))}"] if wm_eval else []
+    text = render(tables, fmt, preamble, images)
+    if out is None:
+        sys.stdout.write(text)
+        return
+    with atomic_path(out) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    err.print(f"wrote {escape(str(out))} ({len(tables)} tables, {fmt})")

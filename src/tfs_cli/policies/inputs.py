@@ -1,0 +1,133 @@
+"""What a policy observes, assembled the same way from the training store and at run time.
+
+An `InputSpec` names the history length of every stream a method reads. For frame t of an
+episode the history rows are t−k+1 … t, each clamped to the episode's first frame (the start of
+an episode repeats its first frame), and the action chunk is rows t … t+L−1 clamped to the last
+frame (the end repeats the last action). Batch keys and shapes:
+
+  state   (B, K, 17)             proprio history
+  rgb     (B, To, H, W, 3) uint8 images for a trained vision encoder
+  vision  (B, To, F)             cached features of a frozen vision encoder
+  tactile (B, Tt, 2, 35, 20, 3)  raw marker fields, mm
+  wrench  (B, 4·Tw, 6)           the 120 Hz wrench of the last Tw frames
+  z, zhat (B, H, D)              world-model latents of the last H frames, and the chunk forecast at t
+  action  (B, L, 7)              the chunk to predict (training only)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from tfs_cli.data.store import TrainingStore
+
+
+@dataclass(frozen=True)
+class InputSpec:
+    state: int = 0            # K frames of proprio
+    rgb: int = 0              # frames of RGB for a trained encoder
+    vision: str = ""          # store key of a frozen encoder's cached features ("" = none)
+    vision_frames: int = 0    # frames of those features
+    tactile: int = 0          # frames of raw tactile fields
+    wrench: int = 0           # frames of 120 Hz wrench
+    latents: str = ""         # store key of world-model latents ("" = none)
+    horizon: int = 0          # H, latent history length (with `latents`)
+    actions: int = 0          # L, chunk length
+
+    def frame_streams(self) -> dict[str, tuple[str, int]]:
+        """Batch key → (store key, frames of history) of the streams read frame by frame."""
+        pairs = {"state": ("frames/obs/state", self.state), "rgb": ("frames/obs/rgb", self.rgb),
+                 "vision": (self.vision, self.vision_frames), "tactile": ("frames/obs/tactile", self.tactile),
+                 "wrench": ("frames/obs/wrench", self.wrench), "z": (f"{self.latents}/z", self.horizon)}
+        return {k: v for k, v in pairs.items() if v[1] > 0 and v[0] and (k != "z" or self.latents)}
+
+
+def history_rows(t: np.ndarray, first: np.ndarray, length: int) -> np.ndarray:
+    """(B,) frame rows and their episodes' first rows → (B, length) rows t−length+1 … t, clamped."""
+    return np.maximum(t[:, None] - np.arange(length - 1, -1, -1)[None, :], first[:, None])
+
+
+def chunk_rows(t: np.ndarray, last: np.ndarray, length: int) -> np.ndarray:
+    """(B,) rows and their episodes' last rows → (B, length) rows t … t+length−1, clamped."""
+    return np.minimum(t[:, None] + np.arange(length)[None, :], last[:, None])
+
+
+def _reshape(key: str, data: np.ndarray) -> np.ndarray:
+    return data.reshape(len(data), -1, 6) if key == "wrench" else data
+
+
+class PolicySampler:
+    """Random training samples (frame t of a random episode, uniform over frames) from `episodes`
+    of a store; the episodes' rows are copied into memory once. Batch k is a function of
+    (seed, k) only, so a resumed run draws the batches the uninterrupted one would have."""
+
+    def __init__(self, store: TrainingStore, episodes: np.ndarray, spec: InputSpec, seed: int):
+        if len(episodes) == 0:
+            raise ValueError("no episodes to sample from")
+        self.spec, self.seed = spec, seed
+        lengths = store.episodes["length"][episodes]
+        rows = episode_rows(store, episodes)
+        self.first = np.repeat(np.cumsum(lengths) - lengths, lengths)         # per local row
+        self.last = self.first + np.repeat(lengths, lengths) - 1
+        self.frames = len(rows)
+        self.data: dict[str, np.ndarray] = {}
+        keys = {k: v[0] for k, v in spec.frame_streams().items()}
+        if spec.latents:
+            keys["zhat"] = f"{spec.latents}/zhat"
+        if spec.actions:
+            keys["action"] = "frames/action"
+        for name, key in keys.items():
+            if key not in store.file:
+                raise KeyError(key)
+            self.data[name] = gather_rows(store.file[key], rows)
+
+    def rows_batch(self, rows: np.ndarray) -> dict[str, torch.Tensor]:
+        """The samples at local frame `rows` (B,)."""
+        out = {}
+        for name, (_, length) in self.spec.frame_streams().items():
+            out[name] = self.data[name][history_rows(rows, self.first[rows], length)]
+        if "zhat" in self.data:
+            out["zhat"] = self.data["zhat"][rows].astype(np.float32)
+        if "action" in self.data:
+            out["action"] = self.data["action"][chunk_rows(rows, self.last[rows], self.spec.actions)]
+        return {k: torch.from_numpy(np.ascontiguousarray(_reshape(k, v))) for k, v in out.items()}
+
+    def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:
+        rng = np.random.default_rng([self.seed, index])
+        return self.rows_batch(rng.integers(self.frames, size=size))
+
+
+def episode_rows(store: TrainingStore, episodes: np.ndarray) -> np.ndarray:
+    """The store rows of `episodes` (sorted indices), concatenated."""
+    starts, lengths = store.episodes["start"][episodes], store.episodes["length"][episodes]
+    return np.concatenate([np.arange(s, s + n) for s, n in zip(starts, lengths, strict=True)])
+
+
+def gather_rows(dataset, rows: np.ndarray) -> np.ndarray:
+    """dataset[rows] for sorted rows made of contiguous runs, read run by run (fast in h5py)."""
+    breaks = np.flatnonzero(np.diff(rows) != 1) + 1
+    return np.concatenate([dataset[run[0]: run[-1] + 1] for run in np.split(rows, breaks)])
+
+
+class History:
+    """Run-time histories of B environments, fed one observation (a dict of (B, ...) arrays)
+    per control step; `inputs()` gives the batch the policy model reads, shaped as in training."""
+
+    def __init__(self, spec: InputSpec):
+        self.spec = spec
+        self.frames: dict[str, list[np.ndarray]] = {}
+
+    def reset(self) -> None:
+        self.frames = {}
+
+    def push(self, values: dict[str, np.ndarray]) -> None:
+        """values: batch key → the newest frame (B, ...) of each stream in `spec.frame_streams()`."""
+        for name, (_, length) in self.spec.frame_streams().items():
+            kept = self.frames.get(name) or [values[name]] * length       # the first frame repeats
+            self.frames[name] = (kept + [values[name]])[-length:]
+
+    def inputs(self) -> dict[str, torch.Tensor]:
+        return {name: torch.from_numpy(np.ascontiguousarray(_reshape(name, np.stack(frames, axis=1))))
+                for name, frames in self.frames.items()}

@@ -1,0 +1,70 @@
+"""Small statistics for the report: Wilson and bootstrap intervals, a paired sign-flip test."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+Z95 = 1.959963984540054          # standard normal quantile for a two-sided 95% interval
+RESAMPLES = 10_000
+SEED = 20240601                  # fixed: the same records always give the same intervals and p-values
+EXACT_MAX = 16                   # sign-flip tests enumerate all 2^n flips up to this many pairs
+
+
+def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion."""
+    if n <= 0:
+        raise ValueError("wilson needs n > 0")
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)     # exact at the ends, free of rounding
+    hi = 1.0 if successes == n else min(1.0, centre + half)
+    return lo, hi
+
+
+def bootstrap_means(values: np.ndarray, resamples: int = RESAMPLES, seed: int = SEED) -> np.ndarray:
+    """Means of `resamples` resamples (with replacement) of `values`, drawn in chunks."""
+    values = np.asarray(values, dtype=float)
+    rng = np.random.default_rng(seed)
+    chunk = max(1, 2_000_000 // max(len(values), 1))
+    out = [values[rng.integers(0, len(values), (min(chunk, resamples - start), len(values)))].mean(axis=1)
+           for start in range(0, resamples, chunk)]
+    return np.concatenate(out)
+
+
+def percentile_interval(draws: np.ndarray, level: float = 0.95) -> tuple[float, float]:
+    """The central `level` percentile interval of bootstrap draws."""
+    tail = (1 - level) / 2 * 100
+    lo, hi = np.percentile(draws, [tail, 100 - tail])
+    return float(lo), float(hi)
+
+
+def bootstrap(values, resamples: int = RESAMPLES, seed: int = SEED) -> tuple[float, float]:
+    """Percentile bootstrap 95% interval of the mean."""
+    return percentile_interval(bootstrap_means(values, resamples, seed))
+
+
+def is_binary(values) -> bool:
+    """True when every value is 0 or 1 (a success rate, for which Wilson is the right interval)."""
+    return bool(np.all((np.asarray(values) == 0) | (np.asarray(values) == 1)))
+
+
+def sign_flip_p(differences, resamples: int = 20_000, seed: int = SEED) -> float:
+    """Two-sided paired permutation test of mean difference 0: flip the signs of the differences.
+
+    Exact (all 2^n sign patterns) for n <= EXACT_MAX, otherwise Monte Carlo with the observed
+    pattern counted, p = (1 + hits) / (1 + resamples)."""
+    d = np.asarray(differences, dtype=float)
+    if d.size == 0:
+        raise ValueError("sign_flip_p needs at least one pair")
+    observed = abs(d.mean())
+    tolerance = 1e-12 * max(1.0, float(np.abs(d).max()))
+    if d.size <= EXACT_MAX:
+        bits = (np.arange(2 ** d.size)[:, None] >> np.arange(d.size)) & 1
+        signs = 1.0 - 2.0 * bits
+        return float(np.mean(np.abs(signs @ d) / d.size >= observed - tolerance))
+    signs = np.random.default_rng(seed).choice((1.0, -1.0), size=(resamples, d.size))
+    hits = int(np.sum(np.abs(signs @ d) / d.size >= observed - tolerance))
+    return (1 + hits) / (1 + resamples)

@@ -1,0 +1,245 @@
+"""The report's tables as data: cells with means, intervals, counts and the paper's values; no formatting."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+
+from tfs_cli.report import paper, stats
+from tfs_cli.report.cells import (
+    PAPER_TRIALS,
+    Cell,
+    Column,
+    Row,
+    Table,
+    average_cell,
+    mark_best,
+    note_few,
+    outcome_cell,
+    spread_cell,
+)
+from tfs_cli.report.records import Trial
+
+TABLE_I_METHODS = {"dp": "DP", "dp_tf": "DP+Tactile+Force", "kinedex": "KineDex", "foar": "FoAR", "rdp": "RDP",
+                   "tacforesight": "Ours"}
+TABLE_III_METHODS = {"parallel_fusion": "Parallel fusion", "no_force_condition": "w/o force condition",
+                     "no_predicted_tactile": "w/o predicted tactile", "no_cross_attention": "w/o cross-attention",
+                     "no_adaptive_gate": "w/o adaptive gate", "tacforesight": "Ours"}
+EXPERT = ("expert", "Expert (scripted ceiling)")
+METHODS = {**TABLE_I_METHODS, **TABLE_III_METHODS, EXPERT[0]: EXPERT[1]}
+NOMINAL = {"wiping": "Wiping", "swiping": "Swiping", "adjustment": "Adjustment", "locking": "Locking",
+           "insertion": "Insertion"}
+PERTURBED = {"wiping_p": "Wiping-P", "swiping_p": "Swiping-P", "adjustment_p": "Adjustment-P"}
+SETTINGS = {**NOMINAL, **PERTURBED}
+TABLE_III_SETTINGS = ("wiping", "wiping_p", "swiping_p")
+WM_CONDITIONS = {"none": "w/o Condition", "rgb": "RGB Image", "state": "Robot State", "wrench": "Wrist Wrench"}
+
+
+def _values(trials: list[Trial], metric: str) -> np.ndarray:
+    return np.array([float(t.success) if metric == "success" else t.score for t in trials])
+
+
+def group_trials(trials: list[Trial]) -> dict[tuple[str, str], list[Trial]]:
+    grouped: dict[tuple[str, str], list[Trial]] = defaultdict(list)
+    for trial in trials:
+        grouped[trial.method, trial.setting].append(trial)
+    return grouped
+
+
+def _interval_note(metric: str) -> str:
+    kind = ("Wilson" if metric == "success"
+            else "Wilson for 0/1 outcomes, percentile bootstrap with 10,000 resamples otherwise")
+    return (f"Cells: mean over trials with its 95% interval in brackets ({kind}); bold: best per column "
+            "(ties all bold); –: no trials.")
+
+
+def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = False) -> Table:
+    """Paper Table I: the baselines and Ours on the five nominal and three perturbation settings, plus averages."""
+    grouped = group_trials(trials)
+    what = "Success rate" if metric == "success" else "Completion score"
+    columns = [Column(k, v, group="Contact-Rich Manipulation Tasks") for k, v in NOMINAL.items()]
+    columns += [Column(k, v, group="In-Process Perturbation Tasks") for k, v in PERTURBED.items()]
+    columns += [Column("avg_nominal", "Nominal", group="Average"), Column("avg_perturbation", "Perturbation",
+                                                                          group="Average")]
+    methods = dict(TABLE_I_METHODS)
+    if any(t.method == EXPERT[0] for t in trials):
+        methods[EXPERT[0]] = EXPERT[1]
+    rows = []
+    for method, label in methods.items():
+        values = {s: _values(grouped.get((method, s), []), metric) for s in SETTINGS}
+        cells = {s: outcome_cell(v) for s, v in values.items()}
+        cells["avg_nominal"] = average_cell([values[s] for s in NOMINAL])
+        cells["avg_perturbation"] = average_cell([values[s] for s in PERTURBED])
+        if with_paper and method in paper.TABLE_I:
+            published = paper.TABLE_I[method]
+            for s in SETTINGS:
+                cells[s].paper = published[s] / 100
+            cells["avg_nominal"].paper = round(np.mean([published[s] for s in NOMINAL]), 1) / 100
+            cells["avg_perturbation"].paper = round(np.mean([published[s] for s in PERTURBED]), 1) / 100
+        expert = method == EXPERT[0]
+        rows.append(Row(method, label, cells, rule_above=expert, ranked=not expert))
+    table = Table("table1", f"Table I — {what} (%) on the contact-rich and the in-process perturbation tasks",
+                  columns, rows, row_header="Policy")
+    mark_best(table)
+    table.notes.append(_interval_note(metric))
+    table.notes.append("Average: mean of the row's column means over the five nominal / three perturbation settings "
+                       "(stratified bootstrap interval, or Wilson on the pooled trials when all are 0/1 with equal "
+                       "counts; – unless every column has trials).")
+    if EXPERT[0] in methods:
+        table.notes.append("Expert: the scripted demonstrators, the ceiling the task settings allow (not ranked).")
+    if with_paper:
+        table.notes.append("(paper N): paper Table I (real xArm7, 20 trials per cell, completion score); its averages "
+                           "are of its cells — 79.0% and 86.7% for Ours, as its Sec. IV-C quotes.")
+    note_few(table)
+    return table
+
+
+def table_three(trials: list[Trial], metric: str = "score", with_paper: bool = False) -> Table:
+    """Paper Table III: the policy ablations on Wiping, Wiping-P, Swiping-P, with the mean recovery time."""
+    grouped = group_trials(trials)
+    what = "Success rate" if metric == "success" else "Completion score"
+    columns = [Column(s, SETTINGS[s]) for s in TABLE_III_SETTINGS]
+    columns.append(Column("recovery", "Recovery (s)", unit="s", scale=1.0, digits=2, better="low", show_n=True))
+    perturbed = [s for s in TABLE_III_SETTINGS if s in PERTURBED]
+    rows = []
+    for method, label in TABLE_III_METHODS.items():
+        cells = {s: outcome_cell(_values(grouped.get((method, s), []), metric)) for s in TABLE_III_SETTINGS}
+        recovered = np.array([t.recovery_time for s in perturbed for t in grouped.get((method, s), [])
+                              if t.recovery_time is not None])
+        cells["recovery"] = outcome_cell(recovered, flag_few=False)
+        if with_paper:
+            for s in TABLE_III_SETTINGS:
+                cells[s].paper = paper.TABLE_III[method][s] / 100
+            cells["recovery"].paper = paper.RECOVERY_S.get(method)
+        rows.append(Row(method, label, cells))
+    table = Table("table3", f"Table III — Policy ablation: {what.lower()} (%) and mean recovery time", columns, rows)
+    mark_best(table)
+    table.notes.append(_interval_note(metric))
+    table.notes.append("Recovery (s): mean recovery_time over the Wiping-P and Swiping-P trials that recovered "
+                       "(n = recovered trials; trials that never recovered are not in it).")
+    if with_paper:
+        table.notes.append("(paper N): paper Table III; recovery times from its Sec. IV-D text (2.56 s with the "
+                           "adaptive gate, 4.06 s without).")
+    note_few(table)
+    return table
+
+
+def table_two(evals: dict[str, list[dict]], with_paper: bool = False) -> Table:
+    """Paper Table II: world-model conditioning, mean ± std over training seeds of each latent metric."""
+    columns = [Column("mse", "MSE↓", "", 1.0, 4, better="low"), Column("cosine", "Cos↑", "", 1.0, 4),
+               Column("kl_sym", "KL_sym↓", "", 1.0, 4, better="low"), Column("skill", "Skill↑", "", 1.0, 3)]
+    rows = []
+    for condition, label in WM_CONDITIONS.items():
+        runs = evals.get(condition, [])
+        cells = {}
+        for column in columns:
+            values = np.array([r[column.key] for r in runs if isinstance(r.get(column.key), int | float)], float)
+            cells[column.key] = spread_cell(values)
+            if with_paper:
+                cells[column.key].paper = paper.TABLE_II[condition].get(column.key)
+        rows.append(Row(condition, label, cells))
+    table = Table("table2", "Table II — World-model conditioning: forecast quality on held-out episodes",
+                  columns, rows, row_header="Condition")
+    mark_best(table)
+    table.notes.append("Cells: mean ± std over training seeds (no ± for one seed); skill = 1 − MSE / MSE of copying "
+                       "the present latent (not in the paper); bold: best per column; –: no evaluation.")
+    horizons = sorted({r.get("frames_ahead") for runs in evals.values() for r in runs} - {None})
+    if horizons:
+        table.notes.append("Frames ahead: " + ", ".join(map(str, horizons)) + ".")
+    if with_paper:
+        table.notes.append("(paper N): paper Table II (real-robot data, its own latent space and horizon).")
+    return table
+
+
+def _latency_mean(trials: list[Trial], field_name: str, key: str) -> float | None:
+    """Mean of a per-trial latency statistic, weighted by episode frames when every trial has them."""
+    pairs = [(getattr(t, field_name)[key], t.episode_frames) for t in trials if key in getattr(t, field_name)]
+    if not pairs:
+        return None
+    values = np.array([v for v, _ in pairs])
+    weights = None if any(w is None for _, w in pairs) else np.array([w for _, w in pairs], float)
+    return float(np.average(values, weights=weights))
+
+
+def _hz(ms: float | None) -> float | None:
+    return 1000.0 / ms if ms else None
+
+
+def table_rates(trials: list[Trial], with_paper: bool = False) -> Table | None:
+    """Inference rates per method from the latency fields; None when no record has them."""
+    grouped: dict[str, list[Trial]] = defaultdict(list)
+    for trial in trials:
+        if trial.latency_ms or trial.replan_latency_ms:
+            grouped[trial.method].append(trial)
+    if not grouped:
+        return None
+    uses_mean = all("mean" in t.latency_ms for ts in grouped.values() for t in ts)
+    step_key = "mean" if uses_mean else "p50"
+    ms = {"unit": "ms", "scale": 1.0, "digits": 2, "better": ""}
+    columns = [Column("step_ms", f"Step latency {step_key} (ms)", **ms),
+               Column("control_hz", "Control rate (Hz)", unit="Hz", scale=1.0, digits=1, better=""),
+               Column("replan_p50", "Re-plan p50 (ms)", **ms), Column("replan_p99", "Re-plan p99 (ms)", **ms),
+               Column("replan_hz", "Re-plan rate (Hz)", unit="Hz", scale=1.0, digits=1, better="")]
+    order = [m for m in METHODS if m in grouped] + sorted(set(grouped) - set(METHODS))
+    rows = []
+    for method in order:
+        ts = grouped[method]
+        step = _latency_mean(ts, "latency_ms", step_key)
+        p50, p99 = (_latency_mean(ts, "replan_latency_ms", k) for k in ("p50", "p99"))
+        values = {"step_ms": step, "control_hz": _hz(step), "replan_p50": p50, "replan_p99": p99,
+                  "replan_hz": _hz(p50)}
+        cells = {k: Cell(v, n=len(ts)) if v is not None else Cell() for k, v in values.items()}
+        if with_paper:
+            cells["replan_hz"].paper = paper.INFERENCE_HZ.get(method)
+        rows.append(Row(method, METHODS.get(method, method), cells))
+    table = Table("rates", "Inference rates per method (this machine)", columns, rows)
+    table.notes.append(f"Control rate = 1000 / {step_key} per-step latency; re-plan rate = 1000 / re-plan p50; "
+                       "latencies: per-trial statistics averaged over trials (weighted by episode frames).")
+    if not uses_mean:
+        table.notes.append("The records carry no mean step latency, so the step p50 stands in for it.")
+    if with_paper:
+        table.notes.append("(paper N): the paper's 20 Hz inference (Sec. I) on an RTX 4090D GPU.")
+    return table
+
+
+def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Table:
+    """Ours minus each other method of `base`, per setting, over trials matched by seed, with sign-flip p-values."""
+    grouped = group_trials(trials)
+    settings = [c for c in base.columns if c.key in SETTINGS]
+    columns = [Column(c.key, c.label, unit="pp", group=c.group, better="", signed=True) for c in settings]
+    rows = []
+    for row in base.rows:
+        if row.key == "tacforesight":
+            continue
+        cells = {}
+        for column in settings:
+            ours = {t.seed: t for t in grouped.get(("tacforesight", column.key), [])}
+            theirs = {t.seed: t for t in grouped.get((row.key, column.key), [])}
+            seeds = sorted(ours.keys() & theirs.keys())
+            if not seeds:
+                cells[column.key] = Cell()
+                continue
+            d = _values([ours[s] for s in seeds], metric) - _values([theirs[s] for s in seeds], metric)
+            cells[column.key] = Cell(float(d.mean()), n=len(seeds), p=stats.sign_flip_p(d),
+                                     few=len(seeds) < PAPER_TRIALS)
+        rows.append(Row(row.key, row.label, cells, rule_above=row.rule_above))
+    name = base.title.split(" — ")[0]
+    table = Table(f"paired_{base.key}", f"{name}, paired — Ours minus each method (percentage points)", columns, rows)
+    table.notes.append("Trials matched by seed; p: two-sided sign-flip permutation test of the mean difference "
+                       f"(exact up to {stats.EXACT_MAX} pairs, else 20,000 random flips); no correction for the "
+                       "number of comparisons.")
+    note_few(table)
+    return table
+
+
+def unknown_names(trials: list[Trial]) -> list[str]:
+    """Warnings for records whose method or setting no table knows."""
+    methods = sorted({t.method for t in trials} - set(METHODS))
+    settings = sorted({t.setting for t in trials} - set(SETTINGS))
+    notes = []
+    if methods:
+        notes.append(f"methods no table shows (rates only): {', '.join(methods)}")
+    if settings:
+        notes.append(f"settings no table shows: {', '.join(settings)}")
+    return notes

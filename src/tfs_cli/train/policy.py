@@ -1,0 +1,136 @@
+"""The policy recipe, shared by TacForeSight, its ablations and the baselines: pick the task's
+episodes from the training store, make sure the frozen parts are cached in it (world-model
+latents, frozen vision features), train with EMA on the one loop, validate by sampling chunks
+on held-out episodes."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from tfs_cli.atomic import atomic_path
+from tfs_cli.data.store import TrainingStore
+from tfs_cli.errors import TfsError
+from tfs_cli.models.normalize import compute_stats
+from tfs_cli.policies.inputs import PolicySampler, episode_rows, gather_rows
+from tfs_cli.policies.registry import get_method
+from tfs_cli.train.loop import Run, make_ema, pick_device, rank_and_world, train
+
+
+def training_tasks(setting: str) -> list[str]:
+    """The task settings a policy for `setting` trains on: perturbation settings add their
+    nominal task (nominal plus recovery demonstrations, as in the paper)."""
+    return [setting, setting.removesuffix("_p")] if setting.endswith("_p") else [setting]
+
+
+def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] | None, wm_folder: Path | None,
+                 vision_weights: str | None, out: Path) -> dict:
+    """Cache the frozen parts in the store, copy the world model into the run folder (out/wm, so
+    the run is self-contained) and collect what the model needs to be rebuilt."""
+    from tfs_cli.train.wm import ensure_latents, load_wm
+
+    spec = get_method(method)
+    meta: dict = {"tasks": tasks, "store": str(store_path), "vision_weights": vision_weights}
+    if spec.world_model:
+        if wm_folder is None or not (wm_folder / "model.safetensors").exists():
+            raise TfsError(f"{method} reads a world model but {wm_folder} holds none: train it with `tfs train wm "
+                           f"--condition {'none' if method == 'no_force_condition' else 'wrench'} --out {wm_folder}`")
+        wm = load_wm(wm_folder)
+        wanted = "none" if method == "no_force_condition" else "wrench"
+        if wm.condition != wanted:
+            raise TfsError(f"{method} needs a world model trained with --condition {wanted}, {wm_folder} has "
+                           f"{wm.condition}: pass another --wm")
+        meta.update(latents=ensure_latents(store_path, wm_folder), latent_dim=int(wm.predictor.head.out_features),
+                    wm_horizon=wm.horizon, wm=str(wm_folder))
+        if rank_and_world()[0] == 0:
+            for name in ("config.yaml", "model.safetensors"):
+                with atomic_path(out / "wm" / name) as tmp:
+                    shutil.copyfile(wm_folder / name, tmp)
+    vision = preset["policy"]["vision"]
+    if vision["name"] == "dinov2_small":
+        from tfs_cli.models.vision import make_vision_encoder
+        from tfs_cli.train.features import cache_vision_features, has_features
+
+        key, encoder = "features/vision/dinov2_small", make_vision_encoder(vision, vision_weights)
+        if not has_features(store_path, key):
+            cache_vision_features(store_path, encoder, "dinov2_small")
+        meta.update(vision_key=key, vision_dim=encoder.out_dim)
+    return meta
+
+
+def episode_split(store: TrainingStore, tasks: list[str] | None) -> tuple[np.ndarray, np.ndarray]:
+    """(train, valid) episode indices of `tasks` (all when None); valid falls back to train."""
+    pick = (lambda split: store.task_episodes(tasks, split)) if tasks else store.split
+    train_episodes, valid_episodes = pick("train"), pick("valid")
+    if len(train_episodes) == 0:
+        raise TfsError(f"the store holds no training episodes of {', '.join(tasks or ['any task'])}: "
+                       f"collect them with `tfs collect --task {(tasks or ['TASK'])[0]}` and rebuild the store")
+    return train_episodes, valid_episodes if len(valid_episodes) else train_episodes
+
+
+def episode_stats(store: TrainingStore, episodes: np.ndarray) -> dict[str, list[float]]:
+    """Normaliser statistics over the frames of `episodes` (sorted indices)."""
+    rows = episode_rows(store, episodes)
+    file = store.file
+    return compute_stats(gather_rows(file["frames/action"], rows), gather_rows(file["frames/obs/state"], rows),
+                         gather_rows(file["frames/obs/wrench"], rows).reshape(-1, 6))
+
+
+@torch.no_grad()
+def action_error(model, sampler: PolicySampler, batches: int, size: int, device: torch.device, seed: int) -> dict:
+    """Mean absolute error (in normalised action units, [−1, 1] per channel) of sampled chunks
+    against the demonstrated ones, and the head's loss, over fixed held-out batches."""
+    model.eval()
+    errors, losses = [], []
+    for k in range(batches):
+        batch = {n: v.to(device) for n, v in sampler.batch(k, size).items()}
+        generator = torch.Generator().manual_seed(seed + k)
+        noise = torch.randn(size, sampler.spec.actions, batch["action"].shape[-1], generator=generator).to(device)
+        predicted = model.sample(batch, noise=noise)
+        norm = model.normalizer
+        errors.append((norm.action(predicted) - norm.action(batch["action"])).abs().mean().item())
+        losses.append(model.loss(batch, torch.Generator().manual_seed(seed + k))[0].item())
+    return {"action_error": float(np.mean(errors)), "loss": float(np.mean(losses))}
+
+
+def build_model(preset: dict, method: str, meta: dict):
+    return get_method(method).build(preset, meta)
+
+
+def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: list[str] | None = None,
+                 wm_folder: Path | None = None, resume: bool = False, on_step=None, device: str = "auto",
+                 vision_weights: str | None = None) -> tuple[dict, torch.nn.Module]:
+    """Train (or resume) one policy run; returns the final validation metrics and the EMA model."""
+    cfg = preset["train_policy"]
+    torch.manual_seed(cfg["seed"])
+    rank, _ = rank_and_world()
+    meta = prepare_meta(store_path, preset, method, tasks, wm_folder, vision_weights, out)
+    store = TrainingStore(store_path)
+    train_episodes, valid_episodes = episode_split(store, tasks)
+    meta["stats"] = episode_stats(store, train_episodes)
+    meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes)}
+    model = build_model(preset, method, meta)
+    try:
+        train_windows = PolicySampler(store, train_episodes, model.spec, cfg["seed"] + 7919 * rank)
+        valid_windows = PolicySampler(store, valid_episodes, model.spec, cfg["seed"] + 1)
+    except KeyError as exc:
+        raise TfsError(f"{store_path} lacks {exc.args[0]}: collect with RGB or rebuild the store") from None
+    store.close()
+    dev = pick_device(device)
+    model.to(dev)
+    ema = make_ema(model, cfg["ema"])
+    config = {"model": method, "preset": {k: preset[k] for k in ("policy", "wm", "train_policy", "baselines")
+                                          if k in preset}, "meta": meta, "sim": preset["sim"]}
+
+    def step_loss(step: int):
+        batch = {n: v.to(dev) for n, v in train_windows.batch(step, cfg["batch"]).items()}
+        return model.loss(batch, torch.Generator(device=dev).manual_seed(cfg["seed"] * 1_000_003 + step))
+
+    def validate() -> dict:
+        return action_error(ema.module, valid_windows, cfg["val_batches"], cfg["batch"], dev, 4242)
+
+    train(model, step_loss, validate, cfg, Run(out), config, resume, dev, on_step, ema)
+    return validate(), ema.module

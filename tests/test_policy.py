@@ -1,0 +1,145 @@
+"""TacForeSight policy: fusion blocks behave, the policy overfits demos, the runtime path gives
+exactly the training inputs, batched and single-environment use agree, the paper size holds."""
+
+import numpy as np
+import pytest
+import torch
+
+from tests.helpers import run
+from tfs_cli.config import load_preset
+from tfs_cli.data.episode import write_episode
+from tfs_cli.data.store import TrainingStore, build_store
+from tfs_cli.models.fusion import ChannelGate, TactileInteraction
+from tfs_cli.policies.inputs import PolicySampler
+from tfs_cli.policies.runtime import load_policy
+from tfs_cli.sim.episode import Recorder
+from tfs_cli.sim.tasks.spec import load_task_spec
+from tfs_cli.train.policy import train_policy
+from tfs_cli.train.wm import train_wm
+
+
+@pytest.fixture(scope="module")
+def demos(tmp_path_factory, sim_cfg):
+    """Five swiping demos with RGB in a store, and a small wrench world model with its latents."""
+    root = tmp_path_factory.mktemp("policy")
+    folder = root / "swiping"
+    (folder / "episodes").mkdir(parents=True)
+    recorder = Recorder(load_task_spec("swiping"), sim_cfg, rgb=True)
+    for seed in range(5):
+        write_episode(folder / "episodes" / f"episode_{seed:06d}.h5", recorder.record(seed))
+    store = root / "store.h5"
+    build_store([folder], store, valid_ratio=0.0)
+    wm = root / "wm"
+    train_wm(store, preset(train_wm={"steps": 20}), "wrench", wm)
+    return store, wm
+
+
+def preset(**sections) -> dict:
+    cfg = load_preset("test")
+    for name, values in sections.items():
+        cfg[name].update(values)
+    return cfg
+
+
+def test_cross_attention_reads_the_forecast_and_self_mode_ignores_it():
+    torch.manual_seed(0)
+    z, zhat = torch.randn(3, 4, 16), torch.randn(3, 4, 16)
+    cross = TactileInteraction(16, 32, 4, 4, "cross")
+    assert cross(z, zhat).shape == (3, 32)
+    assert not torch.allclose(cross(z, zhat), cross(z, zhat + 1.0))
+    alone = TactileInteraction(16, 32, 4, 4, "self")
+    assert torch.allclose(alone(z, zhat), alone(z, torch.randn(3, 4, 16)))
+
+
+def test_gate_lies_in_the_unit_interval_and_mixes_the_two_sources():
+    torch.manual_seed(0)
+    gate = ChannelGate(8, 16, 16)
+    h_img, h_tac = torch.randn(5, 8) * 10, torch.randn(5, 16) * 10
+    fused, alpha = gate(h_img, h_tac)
+    assert fused.shape == (5, 16) and ((alpha >= 0) & (alpha <= 1)).all()
+    image, tactile = gate.image(h_img), gate.tactile(h_tac)
+    assert torch.allclose(fused, (1 - alpha) * image + alpha * tactile)
+    with torch.no_grad():
+        gate.gate[-1].bias.fill_(-50.0)                       # α → 0: the image alone
+    assert torch.allclose(gate(h_img, h_tac)[0], image, atol=1e-5)
+
+
+def test_policy_overfits_five_demos(demos, tmp_path):
+    store, wm = demos
+    cfg = preset(train_policy={"steps": 500, "val_every": 500})
+    final, _ = train_policy(store, cfg, "tacforesight", tmp_path / "run", ["swiping"], wm)
+    import json
+
+    records = [json.loads(line) for line in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    first = records[0]["val_action_error"]
+    assert final["action_error"] <= 0.2 * first, (first, final)
+
+
+def test_runtime_inputs_equal_training_windows_and_batching_is_exact(demos, tmp_path):
+    store, wm = demos
+    out = tmp_path / "run"
+    train_policy(store, preset(train_policy={"steps": 5, "val_every": 5}), "tacforesight", out, ["swiping"], wm)
+    policy = load_policy(out)
+    data = TrainingStore(store)
+    sampler = PolicySampler(data, np.arange(2), policy.spec, seed=0)
+    episodes = [{k: data.episode(f"obs/{k}", e) for k in ("rgb", "tactile", "wrench", "state")} for e in range(2)]
+    frames = 12
+    policy.reset(seeds=[7, 8])
+    batched = []
+    for t in range(frames):
+        obs = {k: np.stack([ep[k][t] for ep in episodes]) for k in episodes[0]}
+        batched.append(policy.act(obs))
+        inputs = policy.history.inputs()
+        expected = sampler.rows_batch(np.array([t, int(data.episodes["length"][0]) + t]))
+        for key, value in inputs.items():
+            atol = 1e-5 if key == "z" else 0
+            assert torch.allclose(value.float(), expected[key].float(), atol=atol), key
+        assert torch.allclose(policy.zhat, expected["zhat"], atol=2e-3 * (1 + expected["zhat"].abs().max()))
+    for row, seed in enumerate((7, 8)):
+        policy.reset(seeds=[seed])
+        alone = [policy.act({k: v[t][None] for k, v in episodes[row].items()}) for t in range(frames)]
+        np.testing.assert_allclose(np.concatenate(alone), np.stack(batched)[:, row], atol=1e-5)
+    assert batched[0].shape == (2, 7) and policy.needs_rgb
+
+
+def test_ablations_train_and_need_the_right_world_model(demos, tmp_path):
+    store, wm = demos
+    cfg = preset(train_policy={"steps": 2, "val_every": 2})
+    for method in ("parallel_fusion", "no_predicted_tactile", "no_cross_attention", "no_adaptive_gate"):
+        final, model = train_policy(store, cfg, method, tmp_path / method, ["swiping"], wm)
+        assert np.isfinite(final["action_error"])
+        assert (model.spec.latents == "") == (method == "parallel_fusion")
+    from tfs_cli.errors import TfsError
+
+    with pytest.raises(TfsError, match="condition none"):
+        train_policy(store, cfg, "no_force_condition", tmp_path / "nfc", ["swiping"], wm)
+
+
+def test_cli_train_policy(demos, tmp_path, capsys):
+    store, wm = demos
+    out = tmp_path / "cli"
+    code, _, err = run(capsys, "train", "policy", "--method", "tacforesight", "--data", str(store), "--wm", str(wm),
+                       "--preset", "test", "--set", "train_policy.steps=3", "--out", str(out), "--task", "swiping")
+    assert code == 0, err
+    assert (out / "model.safetensors").exists() and (out / "wm" / "model.safetensors").exists()
+    assert run(capsys, "train", "policy", "--data", str(store), "--out", str(out), "--task", "swiping")[0] == 2
+    code, _, err = run(capsys, "train", "policy", "--method", "nope", "--data", str(store))
+    assert code == 2 and "unknown method" in err
+    code, _, err = run(capsys, "train", "policy", "--data", str(store), "--wm", str(tmp_path / "missing"),
+                       "--out", str(tmp_path / "x"), "--task", "swiping", "--preset", "test")
+    assert code == 2 and "tfs train wm" in err
+
+
+def test_paper_preset_size():
+    from tfs_cli.models.vision import dinov2_small
+    from tfs_cli.policies.registry import get_method
+
+    cfg = load_preset("paper")
+    stats = {k: [0.0] * n for k, n in (("action_min", 7), ("state_mean", 17), ("wrench_mean", 6))}
+    stats.update(action_max=[1.0] * 7, state_std=[1.0] * 17, wrench_std=[1.0] * 6)
+    meta = {"stats": stats, "latent_dim": cfg["wm"]["dim"], "latents": "features/wm/x", "wm_horizon": 8,
+            "vision_key": "features/vision/dinov2_small", "vision_dim": 384}
+    model = get_method("tacforesight").build(cfg, meta)
+    trained = sum(p.numel() for p in model.parameters())
+    frozen = sum(p.numel() for p in dinov2_small().parameters())
+    assert abs(trained + frozen - 68.9e6) <= 1e6, (trained, frozen)
