@@ -2,7 +2,7 @@
 wrench) on the same store and split, evaluated on the held-out episodes.
 
     python benchmarks/wm_conditions.py STORE.h5 --preset cpu [--steps 3000] [--seeds 1]
-        [--set wm.offset=8 ...] [--out runs/wm_conditions]
+        [--set wm.offset=8 ...] [--conditions none,rgb,state,wrench] [--out runs/wm_conditions]
 
 Prints a markdown table (MSE, relative MSE, cosine, symmetric KL, and skill = 1 − MSE / MSE of
 copying the present latent; mean ± std over seeds) and writes it with the raw numbers to
@@ -38,14 +38,18 @@ def main() -> None:
     parser.add_argument("--steps", type=int)
     parser.add_argument("--seeds", type=int, default=1, help="training seeds per condition (0, 1, ...)")
     parser.add_argument("--set", action="append", default=[], dest="overrides", help="dotted.key=value")
+    parser.add_argument("--conditions", default=",".join(CONDITIONS), help="comma-separated, trained in this order")
     parser.add_argument("--out", type=Path, default=Path("runs/wm_conditions"))
     args = parser.parse_args()
-    rows: dict[str, list[dict]] = {c: [] for c in CONDITIONS}
+    conditions = args.conditions.split(",")
+    if not set(conditions) <= set(CONDITIONS):
+        parser.error(f"--conditions takes {', '.join(CONDITIONS)}")
+    rows: dict[str, list[dict]] = {c: [] for c in conditions}
     for seed in range(args.seeds):
         preset = load_preset(args.preset, [*args.overrides, f"train_wm.seed={seed}"])
         if args.steps:
             preset["train_wm"]["steps"] = args.steps
-        for condition in CONDITIONS:
+        for condition in conditions:
             folder = args.out / condition / f"seed{seed}"
             train_wm(args.store, preset, condition, folder, resume=(folder / "state.pt").exists())
             rows[condition].append(eval_wm(folder, args.store, "valid"))

@@ -29,3 +29,13 @@ def start_episode(sim_cfg: dict, name: str, seed: int):
     loop = EpisodeLoop(cell, sim_cfg, seed=seed)
     task.reset(loop)
     return task, cell, loop
+
+
+def policy_preset(**sections) -> dict:
+    """The test preset with some sections updated, e.g. train_policy={"steps": 5}."""
+    from tfs_cli.config import load_preset
+
+    cfg = load_preset("test")
+    for name, values in sections.items():
+        cfg[name].update(values)
+    return cfg

@@ -5,40 +5,14 @@ import numpy as np
 import pytest
 import torch
 
+from tests.helpers import policy_preset as preset
 from tests.helpers import run
 from tfs_cli.config import load_preset
-from tfs_cli.data.episode import write_episode
-from tfs_cli.data.store import TrainingStore, build_store
+from tfs_cli.data.store import TrainingStore
 from tfs_cli.models.fusion import ChannelGate, TactileInteraction
-from tfs_cli.policies.inputs import PolicySampler
+from tfs_cli.policies.inputs import PolicySampler, causal_wrench
 from tfs_cli.policies.runtime import load_policy
-from tfs_cli.sim.episode import Recorder
-from tfs_cli.sim.tasks.spec import load_task_spec
 from tfs_cli.train.policy import train_policy
-from tfs_cli.train.wm import train_wm
-
-
-@pytest.fixture(scope="module")
-def demos(tmp_path_factory, sim_cfg):
-    """Five swiping demos with RGB in a store, and a small wrench world model with its latents."""
-    root = tmp_path_factory.mktemp("policy")
-    folder = root / "swiping"
-    (folder / "episodes").mkdir(parents=True)
-    recorder = Recorder(load_task_spec("swiping"), sim_cfg, rgb=True)
-    for seed in range(5):
-        write_episode(folder / "episodes" / f"episode_{seed:06d}.h5", recorder.record(seed))
-    store = root / "store.h5"
-    build_store([folder], store, valid_ratio=0.0)
-    wm = root / "wm"
-    train_wm(store, preset(train_wm={"steps": 20}), "wrench", wm)
-    return store, wm
-
-
-def preset(**sections) -> dict:
-    cfg = load_preset("test")
-    for name, values in sections.items():
-        cfg[name].update(values)
-    return cfg
 
 
 def test_cross_attention_reads_the_forecast_and_self_mode_ignores_it():
@@ -83,6 +57,8 @@ def test_runtime_inputs_equal_training_windows_and_batching_is_exact(demos, tmp_
     data = TrainingStore(store)
     sampler = PolicySampler(data, np.arange(2), policy.spec, seed=0)
     episodes = [{k: data.episode(f"obs/{k}", e) for k in ("rgb", "tactile", "wrench", "state")} for e in range(2)]
+    for episode in episodes:                         # what the run time has: the samples up to each frame
+        episode["wrench"] = causal_wrench(episode["wrench"], np.zeros(len(episode["wrench"]), int))
     frames = 12
     policy.reset(seeds=[7, 8])
     batched = []
@@ -94,12 +70,32 @@ def test_runtime_inputs_equal_training_windows_and_batching_is_exact(demos, tmp_
         for key, value in inputs.items():
             atol = 1e-5 if key == "z" else 0
             assert torch.allclose(value.float(), expected[key].float(), atol=atol), key
-        assert torch.allclose(policy.zhat, expected["zhat"], atol=2e-3 * (1 + expected["zhat"].abs().max()))
+        if policy.last_latency[1]:                              # re-planned: the forecast was made now
+            assert torch.allclose(policy.zhat, expected["zhat"], atol=2e-3 * (1 + expected["zhat"].abs().max()))
     for row, seed in enumerate((7, 8)):
         policy.reset(seeds=[seed])
         alone = [policy.act({k: v[t][None] for k, v in episodes[row].items()}) for t in range(frames)]
         np.testing.assert_allclose(np.concatenate(alone), np.stack(batched)[:, row], atol=1e-5)
     assert batched[0].shape == (2, 7) and policy.needs_rgb
+
+
+def test_resume_with_ema_is_bit_identical(demos, tmp_path):
+    from safetensors.torch import load_file
+
+    store, wm = demos
+    cfg = preset(train_policy={"steps": 6, "val_every": 3})
+    train_policy(store, cfg, "tacforesight", tmp_path / "whole", ["swiping"], wm, device="cpu")
+
+    def interrupt(step, parts):
+        if step == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train_policy(store, cfg, "tacforesight", tmp_path / "cut", ["swiping"], wm, on_step=interrupt, device="cpu")
+    train_policy(store, cfg, "tacforesight", tmp_path / "cut", ["swiping"], wm, resume=True, device="cpu")
+    for name in ("model.safetensors", "train.safetensors"):          # EMA and raw weights
+        whole, cut = load_file(str(tmp_path / "whole" / name)), load_file(str(tmp_path / "cut" / name))
+        assert all(torch.equal(whole[k], cut[k]) for k in whole), name
 
 
 def test_ablations_train_and_need_the_right_world_model(demos, tmp_path):

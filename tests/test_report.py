@@ -181,7 +181,7 @@ def test_tables_two_and_three(capsys, tmp_path):
                                          "w/o cross-attention", "w/o adaptive gate", "Ours"]
     assert three[6][4].startswith("**2.05** [2.0") and three[6][4].endswith("(n=20) (paper 2.56)")
     assert three[5][4].startswith("4.00 [4.00, 4.00] (n=5) (paper 4.06)")
-    assert three[5][3].startswith("**50.0**†")
+    assert three[5][3].startswith("**0.0**†")        # a perturbation trial counts only when it succeeds
     assert "Table I —" in out                                           # Ours' records also fill Table I
     rates = markdown_table(out, "Inference rates")
     assert rates[1][:3] == ["Ours", "2.00", "500.0"] and rates[1][-1] == "25.0 (paper 20)"

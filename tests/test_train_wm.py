@@ -12,6 +12,7 @@ from tfs_cli.config import load_preset
 from tfs_cli.data.episode import write_episode
 from tfs_cli.data.store import build_store
 from tfs_cli.models.wm import StreamingWM
+from tfs_cli.policies.inputs import causal_wrench
 from tfs_cli.sim.episode import Recorder
 from tfs_cli.sim.tasks.spec import load_task_spec
 from tfs_cli.train.wm import load_wm, train_wm
@@ -58,6 +59,9 @@ def test_resume_is_bit_identical_on_cpu(store, tmp_path):
     assert whole.keys() == cut.keys()
     for key in whole:
         assert torch.equal(whole[key], cut[key]), key
+    logged = [json.loads(line) for line in (tmp_path / "cut" / "metrics.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in logged] == [json.loads(line)["step"] for line in
+                                          (tmp_path / "whole" / "metrics.jsonl").read_text().splitlines()]
 
 
 def test_cli_train_and_eval(store, tmp_path, capsys):
@@ -85,8 +89,9 @@ def test_latents_are_written_into_the_store(store, tmp_path):
         assert group.attrs["checkpoint"].startswith("sha256:")
         assert "latents.tmp" not in f["features/wm"]
         z, zhat = group["z"][()], group["zhat"][()].astype(np.float32)
-        tactile, wrench = f["frames/obs/tactile"][:frames], f["frames/obs/wrench"][:frames]
         first_length = int(f["episodes/length"][0])
+        tactile = f["frames/obs/tactile"][:first_length]
+        wrench = causal_wrench(f["frames/obs/wrench"][:first_length], np.zeros(first_length, int))
     model = load_wm(tmp_path / "latents")
     stream = StreamingWM(model)
     for t in range(min(first_length, horizon + 3)):       # the run-time path gives the stored latents

@@ -16,7 +16,7 @@ import yaml
 
 from tfs_cli.errors import TfsError
 
-PRESET_NAMES = ("test", "cpu", "paper")
+PRESET_NAMES = ("test", "quick", "cpu", "paper")
 
 
 def parse_mapping(text: str, what: str) -> dict[str, Any]:
@@ -68,7 +68,8 @@ def _coerce(dotted: str, reference: Any, value: Any) -> Any:
         value = type(reference)(value) if ok and isinstance(reference, float) else value
         ok = ok and (isinstance(reference, float) or float(value).is_integer())
     elif isinstance(reference, list):
-        ok = isinstance(value, list) and len(value) > 0 and all(isinstance(v, (int, float)) for v in value)
+        kind = str if reference and isinstance(reference[0], str) else (int, float)
+        ok = isinstance(value, list) and (len(value) > 0 or kind is str) and all(isinstance(v, kind) for v in value)
     else:
         ok = True
     if not ok:

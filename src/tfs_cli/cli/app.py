@@ -11,7 +11,7 @@ import typer  # noqa: E402
 from rich.console import Console  # noqa: E402
 
 from tfs_cli import __version__  # noqa: E402
-from tfs_cli.cli import collect, convert, data, doctor, report, sim, train  # noqa: E402
+from tfs_cli.cli import bench, collect, convert, data, doctor, pipeline, report, sim, train  # noqa: E402
 from tfs_cli.errors import TfsError  # noqa: E402
 
 app = typer.Typer(
@@ -27,12 +27,15 @@ app.add_typer(data.dataset_app, name="dataset", help="Edit datasets: merge, spli
 app.add_typer(train.train_app, name="train", help="Train models: the tactile world model.")
 app.add_typer(train.eval_app, name="eval", help="Evaluate trained models.")
 app.command("collect", help="Record scripted-expert episodes of a task into HDF5 files.")(collect.collect)
+app.command("bench", help="Run the completion-score benchmark: methods x task settings x paired trials.")(bench.bench)
 app.command("tasks", help="List the task settings.")(collect.tasks)
 app.command("validate", help="Check episodes and manifests against the HDF5 schema.")(data.validate)
 app.command("info", help="Summarise a dataset: episodes, success, scores, stream statistics.")(data.info)
 app.command("convert", help="Convert datasets: training store, LeRobot v3.0, robomimic, Diffusion Policy zarr.")(convert.convert)
 app.command("view", help="Video (or contact sheet) of an episode: RGB, tactile maps, wrench, events.")(data.view)
 app.command("doctor", help="Check Python, torch, MuJoCo, rendering, CPU threads and GPUs.")(doctor.doctor)
+app.command("pipeline", help="The whole chain (collect → train → bench → report), resuming where it stopped.")(
+    pipeline.pipeline)
 app.command("report", help="Tables I–III, inference rates and paired tests from benchmark results.")(report.report)
 
 

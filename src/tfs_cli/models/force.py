@@ -36,7 +36,9 @@ class ForceEncoder(nn.Module):
         self.blocks = nn.Sequential(*[CausalConvBlock(channels, d) for d in dilations])
         self.output = nn.Linear(channels, dim)
 
-    def forward(self, wrench: torch.Tensor) -> torch.Tensor:
+    def forward(self, wrench: torch.Tensor, causal_windows: bool = False) -> torch.Tensor:
+        """`causal_windows`: the stream is made of per-frame windows that END at each frame's own
+        sample (the run-time layout) rather than start at it (the store's): read the last sample."""
         x = self.input(wrench / self.scale).transpose(1, 2)
         y = self.blocks(x).transpose(1, 2)                          # (B, S, C)
-        return self.output(y[:, :: self.per_frame])
+        return self.output(y[:, self.per_frame - 1 if causal_windows else 0:: self.per_frame])

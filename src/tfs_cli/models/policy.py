@@ -58,6 +58,10 @@ class ChunkPolicy(nn.Module):
     def condition(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
         raise NotImplementedError
 
+    def fit_data(self, sampler) -> None:
+        """Fit data-dependent buffers (e.g. a PCA basis) on the training `PolicySampler` before
+        training; they are saved with the weights. Most methods have none."""
+
     def loss(self, batch: dict[str, torch.Tensor], generator: torch.Generator | None = None,
              ) -> tuple[torch.Tensor, dict[str, float]]:
         target = self.normalizer.action(batch["action"])
@@ -122,7 +126,7 @@ class TacForeSight(ChunkPolicy):
         h_s = self.state_mlp(self.normalizer.state(batch["state"]).flatten(1))
         if self.variant == "parallel_fusion":
             h_tactile = self.tactile(batch["tactile"][:, -1])
-            h_force = self.force(self.normalizer.wrench(batch["wrench"]))[:, -1]
+            h_force = self.force(self.normalizer.wrench(batch["wrench"]), causal_windows=True)[:, -1]
             return self.encoder(torch.cat([self.image(h_img), h_tactile, h_force, h_s], dim=-1))
         h_tac = self.interaction(batch["z"].float(), batch.get("zhat"))
         h_vt, alpha = self.gate(h_img, h_tac)

@@ -85,10 +85,10 @@ class TacForceWM(nn.Module):
 
 class StreamingWM:
     """Run time use of a trained world model, one control step at a time, for B environments:
-    tokenize only the newest tactile frames, keep the latents and wrench of the last H frames
-    (before H frames, the first repeats), encode the condition, predict the chunk. `step` returns
-    ẑ (B, H, D) — the forecast of the latents Δ frames ahead — and z_t (B, D); unbatched inputs
-    give unbatched outputs."""
+    `observe` tokenizes only the newest tactile frames and keeps the latents and wrench of the
+    last H frames (before H frames, the first repeats); `predict` encodes the condition and
+    forecasts the chunk ẑ — the latents Δ frames ahead. A policy observes every frame and
+    predicts only when it re-plans."""
 
     def __init__(self, model: TacForceWM):
         if model.condition not in ("wrench", "none"):
@@ -101,19 +101,32 @@ class StreamingWM:
         self.latents, self.wrench = [], []
 
     @torch.inference_mode()
+    def observe(self, tactile: torch.Tensor, wrench: torch.Tensor) -> torch.Tensor:
+        """Take in the newest frames — tactile (B, 2, 35, 20, 3) mm, wrench (B, 4, 6) the four
+        120 Hz samples up to each frame's observation (`policies.inputs.causal_wrench`) — and return
+        their latents z_t (B, D)."""
+        h = self.model.horizon
+        z = self.model.tokenizer(tactile)
+        self.latents = (self.latents or [z] * h)[1:] + [z]
+        self.wrench = (self.wrench or [wrench] * h)[1:] + [wrench]
+        return z
+
+    @torch.inference_mode()
+    def predict(self) -> torch.Tensor:
+        """ẑ (B, H, D): the chunk forecast from the last H observed frames."""
+        model, h = self.model, self.model.horizon
+        chunk = torch.stack(self.latents, dim=1)                                   # (B, H, D)
+        if model.condition == "wrench":
+            condition = model.encoder(torch.cat(self.wrench, dim=1), causal_windows=True)   # (B, 4H, 6) → (B, H, D)
+        else:
+            condition = model.constant.expand(len(chunk), h, -1)
+        return model.predictor(chunk, condition)
+
     def step(self, tactile: torch.Tensor, wrench: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """tactile (B, 2, 35, 20, 3) mm of the newest frames; wrench (B, 4, 6) their 120 Hz samples."""
+        """observe + predict: (ẑ (B, H, D), z_t (B, D)); unbatched inputs give unbatched outputs."""
         single = tactile.ndim == 4
         if single:
             tactile, wrench = tactile[None], wrench[None]
-        model, h = self.model, self.model.horizon
-        z = model.tokenizer(tactile)
-        self.latents = (self.latents or [z] * h)[1:] + [z]
-        self.wrench = (self.wrench or [wrench] * h)[1:] + [wrench]
-        chunk = torch.stack(self.latents, dim=1)                                   # (B, H, D)
-        if model.condition == "wrench":
-            condition = model.encoder(torch.cat(self.wrench, dim=1))               # (B, 4H, 6) → (B, H, D)
-        else:
-            condition = model.constant.expand(len(z), h, -1)
-        predicted = model.predictor(chunk, condition)
+        z = self.observe(tactile, wrench)
+        predicted = self.predict()
         return (predicted[0], z[0]) if single else (predicted, z)

@@ -9,9 +9,13 @@ frame (the end repeats the last action). Batch keys and shapes:
   rgb     (B, To, H, W, 3) uint8 images for a trained vision encoder
   vision  (B, To, F)             cached features of a frozen vision encoder
   tactile (B, Tt, 2, 35, 20, 3)  raw marker fields, mm
-  wrench  (B, 4·Tw, 6)           the 120 Hz wrench of the last Tw frames
+  wrench  (B, 4·Tw, 6)           the 120 Hz wrench of the last Tw frames, causal: frame k's four
+                                 samples are the ones up to its own observation, t_k − 3/120 s … t_k
+                                 (the store's frame k holds t_k … t_k + 3/120 s, which a live
+                                 controller does not have yet; `causal_wrench` converts)
   z, zhat (B, H, D)              world-model latents of the last H frames, and the chunk forecast at t
   action  (B, L, 7)              the chunk to predict (training only)
+  future_wrench (B, 4·F, 6)      the wrench of frames t+1 … t+F, clamped (training labels only)
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ class InputSpec:
     latents: str = ""         # store key of world-model latents ("" = none)
     horizon: int = 0          # H, latent history length (with `latents`)
     actions: int = 0          # L, chunk length
+    future_wrench: int = 0    # frames t+1 … of 120 Hz wrench after t (training labels only)
 
     def frame_streams(self) -> dict[str, tuple[str, int]]:
         """Batch key → (store key, frames of history) of the streams read frame by frame."""
@@ -55,7 +60,7 @@ def chunk_rows(t: np.ndarray, last: np.ndarray, length: int) -> np.ndarray:
 
 
 def _reshape(key: str, data: np.ndarray) -> np.ndarray:
-    return data.reshape(len(data), -1, 6) if key == "wrench" else data
+    return data.reshape(len(data), -1, 6) if key in ("wrench", "future_wrench") else data
 
 
 class PolicySampler:
@@ -78,10 +83,14 @@ class PolicySampler:
             keys["zhat"] = f"{spec.latents}/zhat"
         if spec.actions:
             keys["action"] = "frames/action"
+        if spec.future_wrench:
+            keys["future_wrench"] = "frames/obs/wrench"
         for name, key in keys.items():
             if key not in store.file:
                 raise KeyError(key)
             self.data[name] = gather_rows(store.file[key], rows)
+            if key == "frames/obs/wrench":
+                self.data[name] = causal_wrench(self.data[name], self.first)
 
     def rows_batch(self, rows: np.ndarray) -> dict[str, torch.Tensor]:
         """The samples at local frame `rows` (B,)."""
@@ -92,6 +101,9 @@ class PolicySampler:
             out["zhat"] = self.data["zhat"][rows].astype(np.float32)
         if "action" in self.data:
             out["action"] = self.data["action"][chunk_rows(rows, self.last[rows], self.spec.actions)]
+        if "future_wrench" in self.data:
+            ahead = chunk_rows(rows + 1, self.last[rows], self.spec.future_wrench)
+            out["future_wrench"] = self.data["future_wrench"][ahead]
         return {k: torch.from_numpy(np.ascontiguousarray(_reshape(k, v))) for k, v in out.items()}
 
     def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:
@@ -103,6 +115,15 @@ def episode_rows(store: TrainingStore, episodes: np.ndarray) -> np.ndarray:
     """The store rows of `episodes` (sorted indices), concatenated."""
     starts, lengths = store.episodes["start"][episodes], store.episodes["length"][episodes]
     return np.concatenate([np.arange(s, s + n) for s, n in zip(starts, lengths, strict=True)])
+
+
+def causal_wrench(wrench: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """Store-layout wrench (N, 4, 6) → (N, 4, 6) windows ending at each frame's own sample:
+    row r gets the 120 Hz samples 4r − 3 … 4r of the flat stream, clamped to the first sample of
+    its episode (`first` (N,): the row of its episode's first frame), as the runtime pads."""
+    flat = wrench.reshape(-1, 6)
+    index = 4 * np.arange(len(wrench))[:, None] + np.arange(-3, 1)[None, :]
+    return flat[np.maximum(index, 4 * first[:, None])]
 
 
 def gather_rows(dataset, rows: np.ndarray) -> np.ndarray:

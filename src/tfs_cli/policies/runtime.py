@@ -35,6 +35,7 @@ class ChunkRuntime:
         self.needs_rgb = bool(self.spec.rgb or self.spec.vision)
         self.generators: list[torch.Generator] = []
         self.chunk: np.ndarray | None = None
+        self.zhat: torch.Tensor | None = None              # the last forecast (B, H, D), made at re-planning
         self.steps = 0
         self.last_latency: tuple[float, bool] = (0.0, False)
 
@@ -68,8 +69,7 @@ class ChunkRuntime:
         if self.wm is not None:
             tactile = torch.from_numpy(np.ascontiguousarray(observation["tactile"], np.float32)).to(self.device)
             wrench = torch.from_numpy(np.ascontiguousarray(observation["wrench"], np.float32)).to(self.device)
-            zhat, z = self.wm.step(tactile, wrench)
-            values["z"], self.zhat = z.cpu().numpy(), zhat.cpu()
+            values["z"] = self.wm.observe(tactile, wrench).cpu().numpy()
         if self.spec.vision:
             rgb = torch.from_numpy(np.ascontiguousarray(observation["rgb"])).to(self.device)
             values["vision"] = self.vision(rgb).cpu().numpy()
@@ -81,9 +81,9 @@ class ChunkRuntime:
 
     def plan(self, inputs: dict[str, torch.Tensor]) -> np.ndarray:
         """A new chunk (B, L, 7) from the histories."""
-        if self.wm is not None:
-            inputs["zhat"] = self.zhat
         inputs = {k: v.to(self.device) for k, v in inputs.items()}
+        if self.wm is not None:
+            self.zhat = inputs["zhat"] = self.wm.predict()
         return self.model.sample(inputs, noise=self.noise().to(self.device)).float().cpu().numpy()
 
     def step_action(self, k: int, observation: dict[str, np.ndarray]) -> np.ndarray:

@@ -76,7 +76,7 @@ policy:                    # the policies (models/policy.py and the baselines); 
   heads: 4                 # cross-attention heads
   cond_dim: 256            # condition encoder output
   unet:
-    down_dims: [64, 128, 256]
+    down_dims: [64, 128]   # channels per level (2 levels: 16 → 8 steps); paper.yaml: 3 levels
     kernel: 5
     step_embed: 64
   flow_steps: 10           # Euler steps of the flow ODE at inference
@@ -97,3 +97,57 @@ bench:                     # `tfs bench` (bench/); docs/benchmark.md
   seed_base: 100000        # trial k of every setting runs seed seed_base + k (collect's seeds start at 0)
   batch: 10                # trials of one setting stepped in lockstep per job (policy calls shared)
   device: cpu              # torch device the policies run on (cpu, cuda, mps)
+baselines:                 # the five baselines (docs/methods.md); their encoders and heads use policy.* sizes
+  dp:                      # Diffusion Policy and DP+Tactile+Force (models/dp.py); FoAR uses the same head
+    train_steps: 100       # DDPM noise levels in training (squared-cosine betas, epsilon prediction)
+    inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
+    tactile_channels: 8    # dp_tf tactile encoder: channels of the first CNN stage (doubling per level)
+    tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
+    tactile_layers: 1      # its Transformer layers over both fingers' tokens
+    force_dilations: [1, 2, 4, 8]   # dp_tf wrench encoder: causal-conv dilations, in 120 Hz samples
+  foar:                    # FoAR (models/foar.py, policies/foar.py); wrench history H = wm.horizon frames
+    future_frames: 8       # F, frames after t whose wrench gives the label "contact ahead" (267 ms at 30 Hz)
+    force_threshold: 1.0   # N, |F| above which a wrench sample is contact (free-space demos stay under 0.7)
+    torque_threshold: 0.2  # N·m, |τ| above which a wrench sample is contact (free-space demos under 0.08)
+    bce_weight: 0.1        # weight of the contact BCE added to the diffusion loss
+    shift: 0.003           # m, move of the position delta along the motion when contact is predicted, not felt
+  kinedex:                 # KineDex (models/kinedex.py, policies/kinedex.py): DP head + contact-force head + force loop
+    train_steps: 100       # DDPM noise levels in training (squared-cosine betas, epsilon prediction)
+    inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
+    tactile_channels: 8    # tactile encoder on the current frame: channels of the first CNN stage (doubling per level)
+    tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
+    tactile_layers: 1      # its Transformer layers over both fingers' tokens
+    force_weight: 1.0      # weight of the force head's MSE (normalised F_z units) added to the epsilon MSE
+    force_gain: 0.3        # g, fraction of the force gap closed per 30 Hz step: offset += g·(F̂ − F)/K
+    force_limit: 0.01      # m, clamp of the offset along the tool axis (≈ 6 N at K, the wiping force)
+    stiffness: 600.0       # N/m, K: must equal sim.controller.stiffness_pos
+  rdp:                     # Reactive Diffusion Policy (models/rdp.py, policies/rdp.py): tokenizer + latent DP
+    train_steps: 100       # DDPM noise levels of the latent diffusion (squared-cosine betas, epsilon prediction)
+    inference_steps: 10    # DDIM denoising steps per latent at run time, eta 0
+    feedback: wrench       # fast feedback of the decoder: wrench (6-D, normalised frame mean) or tactile (PCA)
+    pca_dims: 15           # tactile PCA components (with feedback tactile)
+    downsample: 4          # r, action steps per latent step (a power of two dividing policy.horizon)
+    latent_channels: 4     # C, channels per latent step (at most 7)
+    encoder_channels: 64   # width of the action encoder's 1-D convolutions
+    decoder_hidden: 64     # GRU width of the decoder
+    kl_weight: 1.0e-4      # weight of the mean per-element KL to N(0, I) beside the L1 reconstruction
+    latent_weight: 1.0     # weight of the latent-diffusion epsilon MSE in the joint loss
+pipeline:                  # `tfs pipeline` (pipeline.py): what the whole chain collects, trains and benchmarks
+  episodes: 50             # demos per task setting (perturbation settings: recovery demos)
+  primitives: 100          # press / twist / slide episodes for the world model
+  valid_ratio: 0.1         # episodes held out for validation in the training store
+  settings: [wiping, swiping, adjustment, locking, insertion, wiping_p, swiping_p, adjustment_p]
+  methods: [tacforesight, dp, dp_tf, kinedex, foar, rdp]
+  ablations: [parallel_fusion, no_force_condition, no_predicted_tactile, no_cross_attention, no_adaptive_gate]   # on wiping, wiping_p, swiping_p
+  wm_conditions: [wrench, none, state, rgb]
+  expert: true             # bench the scripted experts too (the ceiling row)
+  workers: 2               # processes for collect and bench
+  estimate:                # seconds on the 2-core reference machine, for the plan's time estimates
+    collect_episode_s: 1.0
+    validate_s: 2.0
+    convert_dataset_s: 3.0
+    wm_step_s: 2.0
+    eval_wm_s: 30.0
+    policy_step_s: 0.15
+    trial_s: 3.0
+    report_s: 5.0

@@ -1,1 +1,1 @@
-"""report"""
+"""Tables and figures from benchmark records and world-model evaluations."""

@@ -37,7 +37,10 @@ WM_CONDITIONS = {"none": "w/o Condition", "rgb": "RGB Image", "state": "Robot St
 
 
 def _values(trials: list[Trial], metric: str) -> np.ndarray:
-    return np.array([float(t.success) if metric == "success" else t.score for t in trials])
+    """Per-trial values of a cell. In a perturbation setting the paper counts a trial only if the
+    policy recovers and completes, so its completion score is the success (0 or 1)."""
+    return np.array([float(t.success) if metric == "success" or t.setting in PERTURBED else t.score
+                     for t in trials])
 
 
 def group_trials(trials: list[Trial]) -> dict[tuple[str, str], list[Trial]]:

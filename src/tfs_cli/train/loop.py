@@ -125,6 +125,15 @@ class Run:
         with open(self.folder / "metrics.jsonl", "a") as f:
             f.write(json.dumps(record) + "\n")
 
+    def truncate_log(self, step: int) -> None:
+        """Drop the metrics logged after `step` (a resumed run logs them again)."""
+        path = self.folder / "metrics.jsonl"
+        if not self.writer or not path.exists():
+            return
+        kept = [line for line in path.read_text().splitlines() if line and json.loads(line)["step"] <= step]
+        with atomic_path(path) as tmp:
+            tmp.write_text("".join(line + "\n" for line in kept))
+
     def config(self) -> dict:
         return yaml.safe_load((self.folder / "config.yaml").read_text())
 
@@ -146,6 +155,7 @@ def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor,
     start = 0
     if resume and run.exists:
         start = run.load_state(model, optimizer, scheduler, ema)
+        run.truncate_log(start)
     elif (run.folder / "metrics.jsonl").exists() and run.writer:
         (run.folder / "metrics.jsonl").unlink()
     if start == 0:

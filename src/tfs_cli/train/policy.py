@@ -119,6 +119,8 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     except KeyError as exc:
         raise TfsError(f"{store_path} lacks {exc.args[0]}: collect with RGB or rebuild the store") from None
     store.close()
+    if not resume:
+        model.fit_data(train_windows)
     dev = pick_device(device)
     model.to(dev)
     ema = make_ema(model, cfg["ema"])
@@ -127,7 +129,9 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
 
     def step_loss(step: int):
         batch = {n: v.to(dev) for n, v in train_windows.batch(step, cfg["batch"]).items()}
-        return model.loss(batch, torch.Generator(device=dev).manual_seed(cfg["seed"] * 1_000_003 + step))
+        seed = cfg["seed"] * 1_000_003 + step
+        torch.manual_seed(seed)                # augmentation draws from the global stream: a function of the step
+        return model.loss(batch, torch.Generator(device=dev).manual_seed(seed))
 
     def validate() -> dict:
         return action_error(ema.module, valid_windows, cfg["val_batches"], cfg["batch"], dev, 4242)

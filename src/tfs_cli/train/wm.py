@@ -10,6 +10,7 @@ from torch.nn import functional as F
 
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.models.wm import TacForceWM
+from tfs_cli.policies.inputs import causal_wrench
 from tfs_cli.train.loop import Run, pick_device, rank_and_world, train
 from tfs_cli.train.windows import WindowSampler
 
@@ -95,8 +96,9 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
 @torch.no_grad()
 def write_latents(model: TacForceWM, store_path: Path, name: str, checkpoint: str = "", batch: int = 256) -> None:
     """Store the world model's view of every frame t under features/wm/<name>: `z` (N, D) float32,
-    z_t; `zhat` (N, H, D) float16, the chunk forecast made at t (ẑ_{t−H+1+Δ .. t+Δ}). Chunks that
-    reach before an episode's first frame repeat that frame, as `StreamingWM` does at run time.
+    z_t; `zhat` (N, H, D) float16, the chunk forecast made at t (ẑ_{t−H+1+Δ .. t+Δ}) from what the
+    run time has at t: the causal wrench windows, and chunks that reach before an episode's first
+    frame repeating that frame — exactly what `StreamingWM` computes.
     The group is written under a temporary name and renamed, so readers never see half of it;
     `checkpoint` (the model file's hash) is kept as an attribute to detect stale latents."""
     import h5py
@@ -110,15 +112,19 @@ def write_latents(model: TacForceWM, store_path: Path, name: str, checkpoint: st
         for start in range(0, n, batch):
             z[start: start + batch] = model.tokenizer(torch.from_numpy(tactile[start: start + batch])).numpy()
         zhat = np.zeros((n, h, dim), np.float16)
-        all_wrench = torch.from_numpy(wrench[()])
-        for first, length in zip(f["episodes/start"][()], f["episodes/length"][()], strict=True):
+        starts, lengths = f["episodes/start"][()], f["episodes/length"][()]
+        all_wrench = torch.from_numpy(causal_wrench(wrench[()], np.repeat(starts, lengths)))
+        for first, length in zip(starts, lengths, strict=True):
             frames = np.arange(first, first + length)
             for chunk in np.array_split(frames, max(1, len(frames) // batch + 1)):
                 if len(chunk) == 0:
                     continue
                 rows = np.maximum(chunk[:, None] - np.arange(h - 1, -1, -1)[None, :], first)   # (B, H)
-                inputs = {"tactile": torch.zeros(len(chunk)), "wrench": all_wrench[rows].reshape(len(chunk), -1, 6)}
-                zhat[chunk] = model.predictor(torch.from_numpy(z[rows]), model.encode_condition(inputs)).numpy()
+                if model.condition == "wrench":
+                    condition = model.encoder(all_wrench[rows].reshape(len(chunk), -1, 6), causal_windows=True)
+                else:
+                    condition = model.constant.expand(len(chunk), h, -1)
+                zhat[chunk] = model.predictor(torch.from_numpy(z[rows]), condition).numpy()
         group = f.require_group("features/wm")
         temporary = f"{name}.tmp"
         if temporary in group:

@@ -1,0 +1,1 @@
+"""Rollouts of policies in task settings: the paired, seeded completion-score benchmark."""

@@ -1,0 +1,122 @@
+"""What a worker does with a job, whichever backend runs it: load the cell's policy (kept
+while the next job uses the same one), run the trials in lockstep, write videos, and emit one
+(record, cost) per trial as it ends.
+
+A worker process that dies takes its job's unrecorded trials with it: the backend reruns each
+of them alone (`after_crash`), and a trial whose worker dies alone is recorded as a failure.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from tfs_cli.bench.plan import BenchPlan, Job, policy_folder
+from tfs_cli.bench.records import VIDEOS, Outcome, cost_of, make_record
+
+Emit = Callable[[dict, dict], None]        # (record, cost) of one trial
+
+
+@dataclass
+class Context:
+    """Everything a worker needs (picklable): task specs, simulation preset, where checkpoints
+    and videos are, and how to load a policy."""
+
+    specs: dict[str, dict]
+    sim_cfg: dict
+    runs: Path
+    out: Path
+    device: str
+    videos: str
+    checkpoints: dict[str, str | None]
+    threads: int = 1                  # math threads per worker: fixed, so results do not depend on --workers
+    loader: Callable | None = None
+
+    @classmethod
+    def of(cls, plan: BenchPlan) -> Context:
+        return cls(specs=plan.specs, sim_cfg=plan.preset["sim"], runs=plan.runs, out=plan.out,
+                   device=plan.preset["bench"]["device"], videos=plan.videos, checkpoints=plan.checkpoints,
+                   loader=plan.loader)
+
+    @property
+    def frame_hz(self) -> int:
+        return self.sim_cfg["rates"]["frame_hz"]
+
+
+def setup_worker(threads: int) -> None:
+    """Headless rendering and `threads` math threads per worker, before mujoco or torch load."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ[name] = str(threads)
+
+
+def load_method(method: str, folder: Path, device: str, frame_hz: int):
+    """The policy of a method: the scripted experts, or a checkpoint through the runtime."""
+    if method == "expert":
+        from tfs_cli.bench.expert import ExpertPolicy
+
+        return ExpertPolicy(frame_hz)
+    from tfs_cli.policies.runtime import load_policy
+
+    return load_policy(folder, device=device)
+
+
+_worker: dict = {"key": None, "policy": None, "cameras": None}     # this process's policy and cameras
+
+
+def _policy(ctx: Context, job: Job):
+    key = (job.method, job.setting)
+    if _worker["key"] != key:
+        _worker["policy"] = None                       # free the last one first
+        loader = ctx.loader or load_method
+        _worker["policy"] = loader(job.method, policy_folder(ctx.runs, *key), ctx.device, ctx.frame_hz)
+        _worker["key"] = key
+        if "torch" in sys.modules:
+            sys.modules["torch"].set_num_threads(ctx.threads)
+    return _worker["policy"]
+
+
+def run_job(ctx: Context, job: Job, emit: Emit) -> None:
+    from tfs_cli.bench.rollout import CameraPool, run_trials
+
+    policy = _policy(ctx, job)
+    videos = ctx.videos != "none"
+    cameras = None
+    if policy.needs_rgb or videos:
+        camera = ctx.sim_cfg["camera"]
+        _worker["cameras"] = _worker["cameras"] or CameraPool(camera["width"], camera["height"])
+        cameras = _worker["cameras"]
+    spec = ctx.specs[job.setting]
+    checkpoint = ctx.checkpoints.get(f"{job.method}/{job.setting}")
+
+    def on_outcome(outcome: Outcome) -> None:
+        if outcome.trial in job.skip:
+            return
+        if outcome.episode is not None and (ctx.videos == "all" or not outcome.success):
+            write_trial_video(ctx, job, outcome)
+        emit(make_record(job.method, job.setting, spec["type"], outcome, checkpoint, ctx.frame_hz), cost_of(outcome))
+
+    run_trials(policy, spec, ctx.sim_cfg, list(job.trials), on_outcome, cameras, keep_frames=videos)
+
+
+def write_trial_video(ctx: Context, job: Job, outcome: Outcome) -> None:
+    """`tfs view`'s video of a trial: videos/<method>/<setting>/trial_<k>.mp4."""
+    from tfs_cli.data.view import EpisodeFrames, write_video
+
+    path = ctx.out / VIDEOS / job.method / job.setting / f"trial_{outcome.trial:03d}.mp4"
+    write_video(EpisodeFrames(outcome.episode), path, ctx.frame_hz)
+    outcome.episode = None
+
+
+def after_crash(ctx: Context, job: Job, recorded: set[int], reason: str) -> tuple[list[Job], list[tuple[dict, dict]]]:
+    """A worker died during `job`: (jobs rerunning its unrecorded trials one by one, records for
+    a trial that died alone)."""
+    left = [(k, seed) for k, seed in job.trials if k not in recorded | job.skip]
+    if len(job.trials) > 1:
+        return [Job(job.method, job.setting, (trial,)) for trial in left], []
+    spec, checkpoint = ctx.specs[job.setting], ctx.checkpoints.get(f"{job.method}/{job.setting}")
+    return [], [(make_record(job.method, job.setting, spec["type"], Outcome(k, seed, failure=reason), checkpoint,
+                             ctx.frame_hz), cost_of(Outcome(k, seed))) for k, seed in left]

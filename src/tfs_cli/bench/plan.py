@@ -1,0 +1,142 @@
+"""What a benchmark runs: the (method, setting) cells, their checkpoints, and the jobs.
+
+A job is a block of `bench.batch` consecutive trials of one cell (0…9, 10…19, …), stepped in
+lockstep by one worker. The blocks are fixed by the plan, not by what is left to do: a resumed
+block runs all its trials again and records only the missing ones, so every trial is always
+simulated in the same batch, and a policy whose rows are only approximately independent of
+the batch (floating-point kernels differ with the batch size) still gives the same records
+on any number of workers and after a resume. Cells are in table order; jobs follow the cells.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tfs_cli.bench.seeds import check_disjoint, trial_seed
+from tfs_cli.errors import TfsError
+
+SETTINGS = ("wiping", "swiping", "adjustment", "locking", "insertion", "wiping_p", "swiping_p", "adjustment_p")
+ABLATION_SETTINGS = ("wiping", "wiping_p", "swiping_p")
+BASELINES = ("dp", "dp_tf", "kinedex", "foar", "rdp")
+ABLATIONS = ("parallel_fusion", "no_force_condition", "no_predicted_tactile", "no_cross_attention", "no_adaptive_gate")
+METHODS = ("tacforesight", *ABLATIONS, *BASELINES, "expert")
+
+
+@dataclass(frozen=True)
+class Job:
+    """Trials of one cell for one worker: (trial index, seed) pairs; those in `skip` already have
+    a record and run only to keep the batch as it was."""
+
+    method: str
+    setting: str
+    trials: tuple[tuple[int, int], ...]
+    skip: frozenset[int] = frozenset()
+
+
+@dataclass
+class BenchPlan:
+    cells: list[tuple[str, str]]          # (method, setting), table order
+    specs: dict[str, dict]                # setting → task spec
+    preset_name: str
+    preset: dict
+    out: Path
+    runs: Path = Path("runs")
+    trials: int = 20
+    seed_base: int = 100000
+    batch: int = 10
+    workers: int = 1
+    backend: str = "local"                # local | ray
+    ray_address: str | None = None
+    videos: str = "none"                  # none | failures | all
+    resume: bool = False
+    loader: Callable | None = None        # (method, folder, device, frame_hz) → policy; None: the runtime
+    checkpoints: dict[str, str | None] = field(default_factory=dict)   # "method/setting" → sha256
+
+    @property
+    def methods(self) -> list[str]:
+        return list(dict.fromkeys(m for m, _ in self.cells))
+
+    @property
+    def settings(self) -> list[str]:
+        return list(dict.fromkeys(s for _, s in self.cells))
+
+
+def parse_list(text: str, valid: tuple[str, ...], option: str, everything: tuple[str, ...] | None = None) -> list[str]:
+    """A comma list of names (or `all`), each checked against `valid`."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if names == ["all"] and everything is not None:
+        return list(everything)
+    unknown = [n for n in names if n not in valid]
+    if unknown:
+        raise TfsError(f"{option}: unknown name(s) {', '.join(unknown)}: use {', '.join(valid)}"
+                       + (" or all" if everything is not None else ""))
+    return names
+
+
+def plan_cells(methods: list[str], ablations: list[str], settings: list[str]) -> list[tuple[str, str]]:
+    """Methods on every setting, plus the ablation variants and TacForeSight on the ablation settings."""
+    cells = [(m, s) for m in methods for s in settings]
+    if ablations:
+        ablation_settings = [s for s in settings if s in ABLATION_SETTINGS]
+        if not ablation_settings:
+            raise TfsError(f"--ablations run on {', '.join(ABLATION_SETTINGS)}: include one of them in --tasks")
+        cells += [(m, s) for m in ["tacforesight", *ablations] for s in ablation_settings if (m, s) not in cells]
+    return cells
+
+
+def policy_folder(runs: Path, method: str, setting: str) -> Path:
+    return runs / "policy" / method / setting
+
+
+def train_command(plan: BenchPlan, method: str, setting: str) -> str:
+    preset = "" if plan.preset_name == "cpu" else f" --preset {plan.preset_name}"
+    return (f"tfs train policy --method {method} --task {setting} "
+            f"--out {policy_folder(plan.runs, method, setting)}{preset}")
+
+
+def checkpoint_hash(folder: Path) -> str:
+    """sha256 of a run's model.safetensors, as `sha256:<hex>`."""
+    digest = hashlib.sha256()
+    with open(folder / "model.safetensors", "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return f"sha256:{digest.hexdigest()}"
+
+
+def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
+    """Hash every cell's checkpoint; all missing ones are named in one error, with the commands
+    that make them. Also refuses checkpoints trained on an evaluation seed."""
+    missing, hashes = [], {}
+    seeds = [trial_seed(plan.seed_base, k) for k in range(plan.trials)]
+    for method, setting in plan.cells:
+        folder = policy_folder(plan.runs, method, setting)
+        if method == "expert":
+            hashes[f"{method}/{setting}"] = None
+        elif not (folder / "model.safetensors").is_file():
+            missing.append(train_command(plan, method, setting))
+        else:
+            check_disjoint(folder, seeds, plan.seed_base)
+            hashes[f"{method}/{setting}"] = checkpoint_hash(folder)
+    if missing:
+        raise TfsError(f"{len(missing)} checkpoint(s) missing under {plan.runs}/policy: run "
+                       + "; ".join(f"`{c}`" for c in missing))
+    return hashes
+
+
+def pending_jobs(plan: BenchPlan, done: set[tuple[str, str, int]]) -> list[Job]:
+    """The blocks that hold a trial without a record, in cell order."""
+    jobs = []
+    for method, setting in plan.cells:
+        for first in range(0, plan.trials, plan.batch):
+            block = range(first, min(first + plan.batch, plan.trials))
+            skip = frozenset(k for k in block if (method, setting, k) in done)
+            if len(skip) < len(block):
+                jobs.append(Job(method, setting, tuple((k, trial_seed(plan.seed_base, k)) for k in block), skip))
+    return jobs
+
+
+def pending_trials(jobs: list[Job]) -> int:
+    return sum(len(job.trials) - len(job.skip) for job in jobs)

@@ -1,0 +1,44 @@
+"""Evaluation seeds: fixed per (task setting, trial index), the same for every method.
+
+Trial k of every setting runs seed `seed_base + k` (the preset's `bench.seed_base`, 100000, or
+`--seed-base`). The seed fixes the task's draw (initial state, perturbation trigger, magnitude
+and sign) and the sensor noise, so all methods face the same trials: a paired design. `tfs
+collect` numbers its seeds from `--seed` (0 by default), so the two sets stay apart; a policy
+whose training store holds one of the evaluation seeds is refused.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from tfs_cli.errors import TfsError
+
+
+def trial_seed(seed_base: int, trial: int) -> int:
+    """The seed of trial `trial` (0-based) of any task setting."""
+    return seed_base + trial
+
+
+def training_seeds(folder: Path) -> set[int]:
+    """Seeds of the episodes a policy run trained on: those of the store its config.yaml names
+    (`meta.store`; empty when it names none or the store is gone)."""
+    path = folder / "config.yaml"
+    config = (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
+    store = config.get("meta", {}).get("store")
+    if not store or not Path(store).is_file():
+        return set()
+    import h5py
+
+    with h5py.File(store, "r") as f:
+        return set(f["episodes/seed"][:].tolist()) if "episodes/seed" in f else set()
+
+
+def check_disjoint(folder: Path, seeds: list[int], seed_base: int) -> None:
+    """Refuse evaluation seeds that a policy trained on."""
+    trained = training_seeds(folder)
+    shared = sorted(trained & set(seeds))
+    if shared:
+        raise TfsError(f"{folder} was trained on evaluation seed(s) {shared[:3]}: choose a --seed-base above "
+                       f"{max(trained)} (now {seed_base})")

@@ -1,0 +1,155 @@
+"""`tfs bench`: the completion-score benchmark, with a live table of mean scores per cell."""
+
+from __future__ import annotations
+
+import os
+import time
+from collections import Counter, defaultdict
+from datetime import datetime
+from pathlib import Path
+
+import typer
+from rich.console import Console, Group
+from rich.live import Live
+from rich.table import Table
+from rich.text import Text
+
+from tfs_cli.cli.common import OVERRIDES, PRESET
+from tfs_cli.config import load_preset
+from tfs_cli.errors import TfsError
+
+RESULTS = Path("results")
+
+
+def bench(
+    methods: str = typer.Option(None, "--methods", help="Methods, comma-separated (expert: the scripted demonstrators). "
+                                "Default: tacforesight (none with --ablations)."),
+    baselines: str = typer.Option("", "--baselines", help="Baselines to add: dp,dp_tf,kinedex,foar,rdp or all."),
+    ablations: str = typer.Option("", "--ablations", help="Table III variants to add on wiping, wiping_p and "
+                                  "swiping_p (with tacforesight), comma-separated or all."),
+    tasks: str = typer.Option("all", "--tasks", help="Task settings, comma-separated, or all (Table I's eight)."),
+    trials: int = typer.Option(None, "--trials", min=1, help="Trials per method and setting. Default: the preset's (20)."),
+    runs: Path = typer.Option(Path("runs"), "--runs", help="Folder holding policy/<method>/<setting>/ checkpoints."),
+    out: Path = typer.Option(None, "--out", help="Results folder. Default: results/<timestamp>, or results/latest "
+                             "with --resume."),
+    workers: int = typer.Option(min(2, os.cpu_count() or 1), "--workers", min=1, help="Worker processes (Ray CPUs)."),
+    backend: str = typer.Option("local", "--backend", help="local (processes) or ray."),
+    ray_address: str = typer.Option(None, "--ray-address", help="Ray cluster to join. Default: start a local one."),
+    videos: str = typer.Option("none", "--videos", help="Videos of failures, all trials, or none."),
+    resume: bool = typer.Option(False, "--resume", help="Continue a results folder: run only trials without a record."),
+    seed_base: int = typer.Option(None, "--seed-base", min=0, help="First evaluation seed: trial k runs seed_base + k. "
+                                  "Default: the preset's (100000)."),
+    preset: str = PRESET,
+    overrides: list[str] = OVERRIDES,
+) -> None:
+    """Roll out every method on every task setting for --trials paired trials; one JSON line per trial."""
+    from tfs_cli.bench.plan import ABLATIONS, BASELINES, METHODS, SETTINGS, BenchPlan, parse_list, plan_cells
+    from tfs_cli.bench.run import run_bench
+    from tfs_cli.sim.tasks.spec import load_task_spec, task_names
+
+    if backend not in ("local", "ray"):
+        raise TfsError(f"--backend {backend!r}: use local or ray")
+    if videos not in ("none", "failures", "all"):
+        raise TfsError(f"--videos {videos!r}: use failures, all or none")
+    chosen = parse_list(methods or ("" if ablations else "tacforesight"), METHODS, "--methods")
+    chosen += [b for b in parse_list(baselines, BASELINES, "--baselines", BASELINES) if b not in chosen]
+    settings = parse_list(tasks, tuple(task_names()), "--tasks", SETTINGS)
+    cells = plan_cells(chosen, parse_list(ablations, ABLATIONS, "--ablations", ABLATIONS), settings)
+    if not cells:
+        raise TfsError("nothing to run: give --methods, --baselines or --ablations")
+    config = load_preset(preset, overrides or [])
+    sizes = config["bench"]
+    plan = BenchPlan(cells=cells, specs={s: load_task_spec(s) for s in dict.fromkeys(s for _, s in cells)},
+                     preset_name=preset, preset=config, out=_results_folder(out, resume), runs=runs,
+                     trials=trials or sizes["trials"], seed_base=sizes["seed_base"] if seed_base is None else seed_base,
+                     batch=sizes["batch"], workers=workers, backend=backend, ray_address=ray_address, videos=videos,
+                     resume=resume)
+    console = Console()
+    board = _Board(plan)
+    live = Live(console=console, refresh_per_second=2)
+
+    def on_start(pending: int) -> None:          # the checks have passed: show the table
+        board.start(pending)
+        live.update(board.render())
+        live.start()
+
+    def on_record(record: dict) -> None:
+        board.add(record)
+        live.update(board.render())
+
+    try:
+        stats = run_bench(plan, on_start=on_start, on_record=on_record)
+    finally:
+        live.stop()
+    _summary(console, plan, board, stats)
+
+
+def _results_folder(out: Path | None, resume: bool) -> Path:
+    if out is not None:
+        return out
+    if resume:
+        if not (RESULTS / "latest").exists():
+            raise TfsError("nothing to resume: results/latest does not exist; give --out")
+        return (RESULTS / "latest").resolve()
+    return RESULTS / datetime.now().strftime("%Y%m%d-%H%M%S")
+
+
+class _Board:
+    """Running scores per (method, setting) of this results folder."""
+
+    def __init__(self, plan):
+        self.plan = plan
+        self.scores: dict[tuple[str, str], list[float]] = defaultdict(list)
+        self.failures: Counter[str] = Counter()
+        self.started, self.new, self.pending = time.perf_counter(), 0, 0
+
+    def start(self, pending: int) -> None:
+        from tfs_cli.bench.records import TRIALS, read_trials
+
+        for record in read_trials(self.plan.out / TRIALS):
+            self.scores[record["method"], record["setting"]].append(record["score"])
+        self.started, self.pending = time.perf_counter(), pending
+
+    def _cell(self, method: str, setting: str) -> str:
+        if (method, setting) not in self.plan.cells:
+            return ""
+        scores, trials = self.scores.get((method, setting), []), self.plan.trials
+        mean = f"{100 * sum(scores) / len(scores):.0f}%" if scores else "–"
+        return mean if len(scores) >= trials else f"{mean} [dim]{len(scores)}/{trials}[/]"
+
+    def add(self, record: dict) -> None:
+        self.scores[record["method"], record["setting"]].append(record["score"])
+        self.new += 1
+        if record["failure"] and record["failure"] != "timeout":
+            self.failures[record["failure"].split(":")[0]] += 1
+
+    def render(self) -> Group:
+        """Mean score and trials done per cell; the longer of methods and settings runs down the rows."""
+        plan = self.plan
+        by_method = len(plan.methods) >= len(plan.settings)
+        rows, columns = (plan.methods, plan.settings) if by_method else (plan.settings, plan.methods)
+        table = Table(header_style="bold")
+        table.add_column("method" if by_method else "setting")
+        for column in columns:
+            table.add_column(column, justify="right")
+        for row in rows:
+            table.add_row(row, *(self._cell(*((row, c) if by_method else (c, row))) for c in columns))
+        wall = time.perf_counter() - self.started
+        rate = self.new / wall if wall > 0 else 0.0
+        eta = (self.pending - self.new) / rate if rate > 0 else float("nan")
+        line = f"{plan.out}: {self.new}/{self.pending} trials this run · {rate:.2f} trials/s · {wall:.0f} s"
+        if self.new < self.pending and rate > 0:
+            line += f" · ETA {eta / 60:.1f} min"
+        if self.failures:
+            line += " · failures: " + ", ".join(f"{n} {k}" for k, n in self.failures.most_common())
+        return Group(table, Text(line, style="dim"))
+
+
+def _summary(console: Console, plan, board: _Board, stats) -> None:
+    if stats.trials:
+        cost = stats.cost
+        total = sum(cost.values())
+        parts = ", ".join(f"{name} {cost[key] / stats.trials:.2f} s ({100 * cost[key] / total:.0f}%)" for key, name in
+                          (("sim_s", "simulation"), ("policy_s", "inference"), ("setup_s", "setup")))
+        console.print(f"per trial: {parts}")
+    console.print(f"records: {plan.out / 'trials.jsonl'} ({sum(len(v) for v in board.scores.values())} trials)")

@@ -1,0 +1,69 @@
+"""`tfs pipeline`: collect → validate → convert → train world models → train policies → bench → report."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from tfs_cli.config import load_preset
+from tfs_cli.errors import TfsError
+
+
+def _duration(seconds: float) -> str:
+    minutes, secs = divmod(int(round(seconds)), 60)
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours}h{minutes:02d}m" if hours else f"{minutes}m{secs:02d}s"
+
+
+def pipeline(
+    preset: str = typer.Option("quick", "--preset", help="quick (minutes, every stage), cpu (the full tables) or "
+                               "paper (the paper's sizes, GPUs), or a YAML file."),
+    out: Path = typer.Option(Path("."), "--out", help="Working folder: data/, runs/ and results/ go under it."),
+    dry_run: bool = typer.Option(False, "--dry-run", help="Print the plan and stop."),
+) -> None:
+    """Run the whole chain in a working folder, skipping every stage whose outputs are complete."""
+    from tfs_cli.cli.app import app
+    from tfs_cli.pipeline import plan_stages
+
+    cfg = load_preset(preset)
+    out.mkdir(parents=True, exist_ok=True)
+    os.chdir(out)
+    preset_arg = preset if preset in ("test", "quick", "cpu", "paper") else str(Path(preset).resolve())
+    console = Console()
+    stages = plan_stages(preset_arg, cfg)
+    table = Table(title=f"tfs pipeline --preset {preset} in {Path.cwd()}")
+    for column in ("stage", "command", "estimate"):
+        table.add_column(column)
+    for stage in stages:
+        table.add_row(stage.name, "tfs " + " ".join(stage.argv), "done" if stage.done else _duration(stage.estimate_s))
+    console.print(table)
+    console.print(f"to run: {sum(not s.done for s in stages)} of {len(stages)} stages, about "
+                  f"{_duration(sum(s.estimate_s for s in stages if not s.done))}")
+    if dry_run:
+        return
+    summary, started = [], time.perf_counter()
+    for index, stage in enumerate(stages):
+        if stage.done:
+            summary.append((stage.name, "skipped (complete)", 0.0))
+            continue
+        stage = plan_stages(preset_arg, cfg)[index]          # earlier stages may have completed this one's inputs
+        console.rule(f"[bold]{stage.name}[/]  tfs {' '.join(stage.argv)}")
+        start = time.perf_counter()
+        try:
+            app(args=stage.argv, prog_name="tfs", standalone_mode=False)
+        except TfsError as exc:
+            raise TfsError(f"stage '{stage.name}' failed: {exc} — fix it and rerun `tfs pipeline --preset {preset}` "
+                           "to continue") from None
+        summary.append((stage.name, "ran", time.perf_counter() - start))
+    result = Table(title=f"pipeline finished in {_duration(time.perf_counter() - started)}")
+    for column in ("stage", "status", "wall"):
+        result.add_column(column)
+    for name, status, seconds in summary:
+        result.add_row(name, status, _duration(seconds) if seconds else "–")
+    console.print(result)
+    console.print(f"tables: {Path.cwd() / 'results/pipeline/report.md'}")

@@ -1,0 +1,22 @@
+# `tfs pipeline --preset quick`: every stage of the chain in minutes on a 2-core machine — a few
+# episodes, the test preset's tiny models, one trial per cell. Its numbers mean nothing.
+base: test
+train_wm:
+  steps: 30
+  val_every: 30
+train_policy:
+  steps: 20
+  val_every: 20
+bench:
+  trials: 1
+  batch: 1
+pipeline:
+  episodes: 2
+  primitives: 4
+  valid_ratio: 0.0
+  settings: [wiping, locking, wiping_p, swiping_p]
+  estimate:
+    wm_step_s: 0.15
+    eval_wm_s: 3.0
+    policy_step_s: 0.1
+    trial_s: 2.0

@@ -1,0 +1,236 @@
+"""`tfs bench`: expert scores equal collect's, rows evolve alone as in a batch, 1 and 2 workers and
+a resumed run give the same records, failures stay in their trial, checkpoints and Ray."""
+
+import json
+import os
+import shutil
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from tests.helpers import run
+from tfs_cli.bench.expert import ExpertPolicy
+from tfs_cli.bench.plan import BenchPlan, pending_jobs
+from tfs_cli.bench.records import TRIALS, read_trials, without_wall_clock
+from tfs_cli.bench.rollout import CameraPool, run_trials
+from tfs_cli.bench.run import run_bench
+from tfs_cli.config import load_preset
+from tfs_cli.errors import TfsError
+from tfs_cli.sim.episode import Recorder
+from tfs_cli.sim.tasks.spec import load_task_spec
+
+BASE = 100000
+
+
+class StatePolicy:
+    """A protocol-following test policy: a small pull toward a point plus noise from a Generator
+    per row, nudged by the image when it reads RGB. `bad` = (seed, step, how) makes that row's
+    call raise, return NaN, or kill the process."""
+
+    def __init__(self, needs_rgb: bool = False, bad: tuple[int, int, str] | None = None):
+        self.needs_rgb, self.bad = needs_rgb, bad
+        self.last_latency = (0.0, False)
+
+    def reset(self, seeds):
+        self.seeds, self.steps = list(seeds), 0
+        self.rngs = [np.random.default_rng(s) for s in seeds]
+
+    def act(self, observation):
+        actions = np.zeros((len(self.seeds), 7), np.float32)
+        for b, (seed, rng) in enumerate(zip(self.seeds, self.rngs, strict=True)):
+            actions[b, :3] = 0.05 * (np.array([0.45, 0.0, 0.3]) - observation["state"][b, :3]) + rng.normal(0, 2e-3, 3)
+            if self.needs_rgb:
+                actions[b, 2] += 1e-3 * (observation["rgb"][b].mean() / 255 - 0.5)
+            if self.bad and self.bad[:2] == (seed, self.steps):
+                if self.bad[2] == "raise":
+                    raise RuntimeError(f"row with seed {seed} broke")
+                if self.bad[2] == "exit":
+                    os._exit(3)
+                actions[b, 0] = np.nan
+        self.last_latency = (0.0, self.steps % 8 == 0)
+        self.steps += 1
+        return actions
+
+
+def load_test_policy(method, folder, device, frame_hz):
+    """The plan's loader: methods name test policies."""
+    if method == "expert":
+        return ExpertPolicy(frame_hz)
+    return {"dp": StatePolicy(), "kinedex": StatePolicy(needs_rgb=True),
+            "rdp": StatePolicy(bad=(BASE + 1, 5, "exit"))}[method]
+
+
+def short(name: str, seconds: float = 1.5) -> dict:
+    spec = load_task_spec(name)
+    spec["horizon_s"] = seconds
+    return spec
+
+
+def make_plan(tmp_path, out, cells, specs, **kw) -> BenchPlan:
+    runs = tmp_path / "runs"
+    for method, setting in cells:
+        folder = runs / "policy" / method / setting
+        if not folder.exists():
+            folder.mkdir(parents=True)
+            (folder / "model.safetensors").write_bytes(f"{method}/{setting}".encode())
+    options = {"trials": 3, "batch": 2, "workers": 1, "loader": load_test_policy} | kw
+    return BenchPlan(cells=cells, specs=specs, preset_name="test", preset=load_preset("test"), out=tmp_path / out,
+                     runs=runs, **options)
+
+
+def by_trial(records):
+    return sorted((without_wall_clock(r) for r in records), key=lambda r: (r["method"], r["setting"], r["trial"]))
+
+
+def outcomes(policy, spec, sim_cfg, trials, **kw):
+    found = []
+    run_trials(policy, spec, sim_cfg, trials, found.append, **kw)
+    return {o.trial: o for o in found}
+
+
+def test_expert_through_bench_scores_as_collect(sim_cfg):
+    spec = load_task_spec("locking")
+    trials = [(0, BASE), (1, BASE + 1)]
+    bench = outcomes(ExpertPolicy(30), spec, sim_cfg, trials)
+    for k, seed in trials:
+        episode = Recorder(spec, sim_cfg, rgb=False).record(seed)
+        progress = episode.arrays["privileged/progress"]
+        assert bench[k].score == episode.attrs["score"] and bench[k].success == episode.attrs["success"]
+        assert bench[k].frames == int(np.argmax(progress >= 1.0)) + 1         # the frame collect reached success
+        assert bench[k].failure == "" and bench[k].stage == 2
+
+
+def test_a_row_in_a_batch_evolves_as_alone(sim_cfg):
+    """With RGB, and one row ending early (a NaN action) while the others go on."""
+    spec, cameras = short("wiping", 1.0), CameraPool(sim_cfg["camera"]["width"], sim_cfg["camera"]["height"])
+    trials = [(0, BASE), (1, BASE + 1), (2, BASE + 2)]
+    policy = StatePolicy(needs_rgb=True, bad=(BASE + 1, 10, "nan"))
+    batch = outcomes(policy, spec, sim_cfg, trials, cameras=cameras, keep_frames=True)
+    assert batch[1].failure.startswith("non-finite action") and batch[1].frames == 10
+    assert batch[0].failure == batch[2].failure == "timeout" and batch[0].frames == 30
+    for trial in trials:
+        alone = outcomes(policy, spec, sim_cfg, [trial], cameras=cameras, keep_frames=True)[trial[0]]
+        together = batch[trial[0]]
+        assert (alone.score, alone.frames, alone.failure) == (together.score, together.frames, together.failure)
+        for key in ("obs/state", "obs/rgb", "obs/tactile", "obs/wrench"):
+            assert np.array_equal(alone.episode.arrays[key], together.episode.arrays[key]), key
+    assert batch[0].replans and len(batch[0].latencies) == 30
+
+
+def test_a_policy_exception_fails_only_its_trial(sim_cfg):
+    spec, trials = short("swiping", 1.0), [(0, BASE), (1, BASE + 1), (2, BASE + 2)]
+    found = outcomes(StatePolicy(bad=(BASE + 1, 5, "raise")), spec, sim_cfg, trials)
+    clean = outcomes(StatePolicy(), spec, sim_cfg, trials)
+    assert found[1].failure == "policy error: RuntimeError: row with seed 100001 broke" and found[1].frames == 5
+    for k in (0, 2):
+        assert (found[k].score, found[k].frames, found[k].failure) == (clean[k].score, clean[k].frames, "timeout")
+
+
+def test_one_or_two_workers_and_a_resume_give_the_same_records(tmp_path):
+    cells = [("dp", "wiping"), ("kinedex", "wiping"), ("dp", "swiping")]
+    specs = {"wiping": short("wiping", 1.0), "swiping": short("swiping", 1.0)}
+    run_bench(make_plan(tmp_path, "one", cells, specs))
+    one = read_trials(tmp_path / "one" / TRIALS)
+    assert len(one) == 9 and all(r["failure"] == "timeout" and r["episode_frames"] == 30 for r in one)
+    seeds = {(r["setting"], r["trial"]): r["seed"] for r in one if r["method"] == "dp"}
+    assert all(seeds["wiping", r["trial"]] == r["seed"] == BASE + r["trial"] for r in one)     # paired trials
+    assert one[0]["checkpoint"].startswith("sha256:") and one[0]["replan_latency_ms"]["max"] >= 0
+
+    run_bench(make_plan(tmp_path, "two", cells, specs, workers=2, videos="failures"))
+    assert by_trial(read_trials(tmp_path / "two" / TRIALS)) == by_trial(one)
+    assert len(list((tmp_path / "two" / "videos").rglob("trial_*.mp4"))) == 9
+
+    killed = tmp_path / "killed"                     # a kill after one record, mid-way through the second
+    killed.mkdir()
+    shutil.copy(tmp_path / "one" / "bench.json", killed)
+    lines = (tmp_path / "one" / TRIALS).read_text().splitlines(keepends=True)
+    (killed / TRIALS).write_text(lines[0] + lines[1][:40])
+    with pytest.raises(TfsError, match="--resume"):
+        run_bench(make_plan(tmp_path, "killed", cells, specs))
+    run_bench(make_plan(tmp_path, "killed", cells, specs, resume=True))
+    resumed = read_trials(killed / TRIALS)
+    assert by_trial(resumed) == by_trial(one) and len(resumed) == 9
+    assert (tmp_path / "latest").resolve() == killed.resolve()
+    (tmp_path / "runs/policy/dp/wiping/model.safetensors").write_bytes(b"retrained")
+    with pytest.raises(TfsError, match="checkpoint of dp/wiping changed"):
+        run_bench(make_plan(tmp_path, "killed", cells, specs, resume=True))
+
+
+def test_a_resumed_block_runs_in_its_original_batch(tmp_path):
+    plan = make_plan(tmp_path, "r", [("dp", "wiping")], {"wiping": short("wiping")}, trials=5)
+    jobs = pending_jobs(plan, {("dp", "wiping", 0), ("dp", "wiping", 1), ("dp", "wiping", 3)})
+    assert [(j.trials, j.skip) for j in jobs] == [(((2, BASE + 2), (3, BASE + 3)), {3}), (((4, BASE + 4),), set())]
+
+
+def test_a_worker_that_dies_fails_only_its_trial(tmp_path):
+    plan = make_plan(tmp_path, "crash", [("rdp", "swiping")], {"swiping": short("swiping", 1.0)}, trials=2)
+    run_bench(plan)
+    records = {r["trial"]: r for r in read_trials(plan.out / TRIALS)}
+    assert records[1]["failure"] == "worker process died (exit code 3)" and not records[1]["success"]
+    assert records[0]["failure"] == "timeout" and records[0]["episode_frames"] == 30
+
+
+def test_missing_checkpoints_are_named_at_once(tmp_path, capsys):
+    runs = tmp_path / "runs"
+    code, _, err = run(capsys, "bench", "--methods", "tacforesight,expert", "--baselines", "dp", "--tasks",
+                       "wiping,swiping_p", "--runs", str(runs), "--out", str(tmp_path / "r"))
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "4 checkpoint(s) missing" in err
+    for method in ("tacforesight", "dp"):
+        for setting in ("wiping", "swiping_p"):
+            assert f"`tfs train policy --method {method} --task {setting} --out {runs}/policy/{method}/{setting}`" in err
+    assert not (tmp_path / "r").exists()
+    code, _, err = run(capsys, "bench", "--ablations", "no_such")
+    assert code == 2 and "--ablations" in err
+
+
+def test_evaluation_seeds_a_policy_trained_on_are_refused(tmp_path):
+    plan = make_plan(tmp_path, "r", [("dp", "wiping")], {"wiping": short("wiping")})
+    store = tmp_path / "store.h5"
+    with h5py.File(store, "w") as f:
+        f["episodes/seed"] = np.array([0, 1, BASE + 2])
+    (plan.runs / "policy/dp/wiping/config.yaml").write_text(json.dumps({"meta": {"store": str(store)}}))
+    with pytest.raises(TfsError, match="--seed-base above 100002"):
+        run_bench(plan)
+    plan.seed_base = BASE + 3
+    plan.trials = 0                                  # passes the check; nothing to run
+    assert run_bench(plan).trials == 0
+
+
+def test_cli_runs_the_expert_and_resumes(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    args = ["bench", "--methods", "expert", "--tasks", "locking", "--trials", "1", "--preset", "test", "--workers", "1"]
+    code, out, _ = run(capsys, *args, "--out", "results/first")
+    assert code == 0 and "100%" in out and "per trial: simulation" in out
+    (record,) = read_trials(tmp_path / "results/first" / TRIALS)
+    assert record["score"] == 1.0 and record["success"] and record["seed"] == BASE and record["checkpoint"] is None
+    plan = json.loads((tmp_path / "results/first/bench.json").read_text())
+    assert plan["cells"] == [["expert", "locking"]] and plan["cost"]["expert/locking"]["trials"] == 1
+    assert (tmp_path / "results/latest").resolve() == (tmp_path / "results/first").resolve()
+    code, _, err = run(capsys, *args, "--out", "results/first")
+    assert code == 2 and "--resume" in err
+    assert run(capsys, *args, "--resume")[0] == 0                      # results/latest, nothing left to run
+    assert len(read_trials(tmp_path / "results/first" / TRIALS)) == 1
+
+
+def test_ray_missing_is_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)                    # `import ray` fails
+    code, _, err = run(capsys, "bench", "--methods", "expert", "--tasks", "swiping", "--backend", "ray",
+                       "--out", str(tmp_path / "r"))
+    assert code == 2 and "pip install tfs-cli[ray]" in err and not (tmp_path / "r").exists()
+
+
+def test_ray_backend_on_a_local_instance(tmp_path, sim_cfg):
+    ray = pytest.importorskip("ray")
+    spec = short("swiping", 1.0)
+    plan = make_plan(tmp_path, "ray", [("expert", "swiping")], {"swiping": spec}, trials=2, backend="ray", loader=None)
+    ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False)
+    try:
+        run_bench(plan)
+    finally:
+        ray.shutdown()
+    records = {r["trial"]: r for r in read_trials(plan.out / TRIALS)}
+    local = outcomes(ExpertPolicy(30), spec, sim_cfg, [(0, BASE), (1, BASE + 1)])
+    for k in (0, 1):
+        assert (records[k]["score"], records[k]["episode_frames"]) == (local[k].score, local[k].frames)
