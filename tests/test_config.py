@@ -34,7 +34,7 @@ def test_bad_overrides_name_the_problem(override, message):
 
 
 def test_unknown_preset_lists_the_valid_ones():
-    with pytest.raises(TfsError, match="test, cpu, paper"):
+    with pytest.raises(TfsError, match="test, quick, cpu, paper"):
         load_preset("fast")
 
 

@@ -139,3 +139,41 @@ def test_paper_preset_size():
     trained = sum(p.numel() for p in model.parameters())
     frozen = sum(p.numel() for p in dinov2_small().parameters())
     assert abs(trained + frozen - 68.9e6) <= 1e6, (trained, frozen)
+
+
+def _ddp_rank(rank: int, store: str, wm: str, out: str, port: int, digests) -> None:
+    """One data-parallel rank of a policy run: a few steps, then a digest of its EMA weights."""
+    from pathlib import Path
+
+    import torch.distributed as dist
+
+    dist.init_process_group("gloo", init_method=f"tcp://127.0.0.1:{port}", rank=rank, world_size=2)
+    try:
+        cfg = preset(train_policy={"steps": 4, "val_every": 4, "val_batches": 1})
+        _, model = train_policy(Path(store), cfg, "tacforesight", Path(out), ["swiping"], Path(wm), device="cpu")
+        digests[rank] = [float(p.detach().double().sum()) for p in model.parameters()]
+    finally:
+        dist.destroy_process_group()
+
+
+def test_data_parallel_ranks_agree(demos, tmp_path):
+    """Two gloo ranks: their own batches, averaged gradients, identical EMA weights; rank 0 writes."""
+    import socket
+
+    import torch.multiprocessing as mp
+
+    store, wm = demos
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    context = mp.get_context("spawn")
+    digests = context.Manager().dict()
+    processes = [context.Process(target=_ddp_rank, args=(r, str(store), str(wm), str(tmp_path / "ddp"), port, digests))
+                 for r in range(2)]
+    for p in processes:
+        p.start()
+    for p in processes:
+        p.join(180)
+        assert p.exitcode == 0
+    assert digests[0] == digests[1]
+    assert (tmp_path / "ddp" / "model.safetensors").exists()

@@ -82,12 +82,13 @@ def test_latents_are_written_into_the_store(store, tmp_path):
 
     train_wm(store, preset(steps=10), "wrench", tmp_path / "latents")
     with h5py.File(store) as f:
-        group = f["features/wm/latents"]
+        name = f"{tmp_path.name}-latents"                    # the run folder's parent and name
+        group = f[f"features/wm/{name}"]
         frames = f["frames/obs/tactile"].shape[0]
         horizon = load_preset("test")["wm"]["horizon"]
         assert group["z"].shape == (frames, 32) and group["zhat"].shape == (frames, horizon, 32)
         assert group.attrs["checkpoint"].startswith("sha256:")
-        assert "latents.tmp" not in f["features/wm"]
+        assert f"{name}.tmp" not in f["features/wm"]
         z, zhat = group["z"][()], group["zhat"][()].astype(np.float32)
         first_length = int(f["episodes/length"][0])
         tactile = f["frames/obs/tactile"][:first_length]

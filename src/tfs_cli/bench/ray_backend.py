@@ -19,7 +19,7 @@ def import_ray():
         from ray.util.queue import Queue
     except ImportError:
         # the CLI prints errors as rich markup, where a bare [ray] would vanish
-        raise TfsError("--backend ray needs Ray: pip install tfs-cli\\[ray]") from None
+        raise TfsError("--backend ray needs Ray: pip install tfs-cli[ray]") from None
     return ray, Queue
 
 

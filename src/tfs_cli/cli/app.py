@@ -9,6 +9,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")   # headless rendering unless the user
 
 import typer  # noqa: E402
 from rich.console import Console  # noqa: E402
+from rich.markup import escape  # noqa: E402
 
 from tfs_cli import __version__  # noqa: E402
 from tfs_cli.cli import bench, collect, convert, data, doctor, pipeline, report, sim, train  # noqa: E402
@@ -60,7 +61,7 @@ def main(argv: list[str] | None = None) -> None:
         if isinstance(code, int) and code:          # click returns Exit's code outside standalone mode
             sys.exit(code)
     except TfsError as exc:
-        err.print(f"[bold red]error:[/] {exc}")
+        err.print(f"[bold red]error:[/] {escape(str(exc))}")
         sys.exit(2)
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
@@ -73,7 +74,7 @@ def main(argv: list[str] | None = None) -> None:
         if type(exc).__name__ == "NoArgsIsHelpError":     # help was printed: not an error
             sys.exit(0)
         message = " ".join(exc.format_message().split())
-        err.print(f"[bold red]error:[/] {message} — run `tfs {_subcommand(exc)}--help`")
+        err.print(f"[bold red]error:[/] {escape(message)} — run `tfs {_subcommand(exc)}--help`")
         sys.exit(2)
 
 

@@ -178,6 +178,8 @@ def eval_wm(
     data: Path = typer.Option(..., "--data", help="A training store (.h5)."),
     split: str = typer.Option("valid", "--split", help="valid or train."),
     as_json: Path = typer.Option(None, "--json", help="Also write the metrics to this JSON file."),
+    figures: Path = typer.Option(None, "--figures", help="Also write Fig. 5(a) (latent timelines of a Locking and "
+                                 "a Wiping episode) and Fig. 5(b) (t-SNE of the primitives) into this folder."),
 ) -> None:
     from tfs_cli.atomic import write_json
     from tfs_cli.train.wm import eval_wm as run_eval
@@ -190,3 +192,22 @@ def eval_wm(
     Console().print(json.dumps(metrics, indent=2))
     if as_json is not None:
         write_json(as_json, metrics)
+    if figures is not None:
+        from tfs_cli.train.analysis import describe_wm_figures, wm_figures
+
+        for line in describe_wm_figures(wm_figures(ckpt, data, figures), data, figures):
+            Console().print(line)
+
+
+@eval_app.command("policy", help="Fig. 6: the policy's tactile-guided gate over one episode's tactile resultant.")
+def eval_policy(
+    ckpt: Path = typer.Option(..., "--ckpt", help="A run folder from `tfs train policy` (a method with the gate)."),
+    data: Path = typer.Option(..., "--data", help="A training store (.h5) with the episode."),
+    figures: Path = typer.Option(..., "--figures", help="Folder for fig6.png, fig6.pdf and fig6.json."),
+    task: str = typer.Option("wiping_p", "--task", help="Task setting of the episode (held out when possible)."),
+) -> None:
+    from tfs_cli.train.analysis import describe_policy_figure, policy_figure
+
+    if not data.is_file():
+        raise TfsError(f"{data} does not exist: pass a training store (.h5)")
+    Console().print(describe_policy_figure(policy_figure(ckpt, data, figures, task), figures))

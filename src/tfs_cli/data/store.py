@@ -152,6 +152,9 @@ class TrainingStore:
     def __init__(self, path: Path):
         try:
             self.file = h5py.File(path, "r")
+        except BlockingIOError:
+            raise TfsError(f"{path} is being written by another process (HDF5 file lock): wait for it to finish, "
+                           "then run again") from None
         except OSError as exc:
             raise TfsError(f"{path} is not a readable training store ({exc.__class__.__name__}): rebuild it "
                            "with `tfs convert ... --to store`") from None

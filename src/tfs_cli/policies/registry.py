@@ -45,24 +45,18 @@ def register(method: Method) -> None:
     METHODS[method.name] = method
 
 
-def get_method(name: str) -> Method:
-    from tfs_cli.errors import TfsError
-
-    if name not in METHODS:
-        _load_baselines()
-    if name not in METHODS:
-        raise TfsError(f"unknown method {name!r}: use one of {', '.join(sorted(METHODS))}")
-    return METHODS[name]
-
-
 BASELINES = ("dp", "dp_tf", "kinedex", "foar", "rdp")
 
 
-def _load_baselines() -> None:
-    """Import the baseline modules (tfs_cli.policies.<name>) so they register; lazy, since they
-    pull in extra libraries."""
-    import importlib
+def get_method(name: str) -> Method:
+    """The method called `name`; a baseline's module (tfs_cli.policies.<name>) is imported on first
+    use — lazily, since baselines pull in extra libraries — and registers itself."""
+    from tfs_cli.errors import TfsError
 
-    for name in BASELINES:
-        if name not in METHODS:
-            importlib.import_module(f"tfs_cli.policies.{name}")
+    if name not in METHODS and name in BASELINES:
+        import importlib
+
+        importlib.import_module(f"tfs_cli.policies.{name}")
+    if name not in METHODS:
+        raise TfsError(f"unknown method {name!r}: use one of {', '.join(sorted({*METHODS, *BASELINES}))}")
+    return METHODS[name]

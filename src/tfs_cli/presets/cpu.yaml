@@ -117,7 +117,7 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
     tactile_channels: 8    # tactile encoder on the current frame: channels of the first CNN stage (doubling per level)
     tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
     tactile_layers: 1      # its Transformer layers over both fingers' tokens
-    force_weight: 1.0      # weight of the force head's MSE (normalised F_z units) added to the epsilon MSE
+    force_weight: 0.1      # weight of the force head's MSE (normalised F_z units) added to the epsilon MSE
     force_gain: 0.3        # g, fraction of the force gap closed per 30 Hz step: offset += g·(F̂ − F)/K
     force_limit: 0.01      # m, clamp of the offset along the tool axis (≈ 6 N at K, the wiping force)
     stiffness: 600.0       # N/m, K: must equal sim.controller.stiffness_pos

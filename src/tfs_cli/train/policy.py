@@ -26,6 +26,19 @@ def training_tasks(setting: str) -> list[str]:
     return [setting, setting.removesuffix("_p")] if setting.endswith("_p") else [setting]
 
 
+def rank_zero_first(write):
+    """Run `write` (which may write into the store) on rank 0 while the other data-parallel ranks
+    wait, then on them (it finds the work done); returns its result."""
+    rank, world = rank_and_world()
+    if world == 1:
+        return write()
+    import torch.distributed as dist
+
+    result = write() if rank == 0 else None
+    dist.barrier()
+    return result if rank == 0 else write()
+
+
 def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] | None, wm_folder: Path | None,
                  vision_weights: str | None, out: Path) -> dict:
     """Cache the frozen parts in the store, copy the world model into the run folder (out/wm, so
@@ -43,8 +56,9 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
         if wm.condition != wanted:
             raise TfsError(f"{method} needs a world model trained with --condition {wanted}, {wm_folder} has "
                            f"{wm.condition}: pass another --wm")
-        meta.update(latents=ensure_latents(store_path, wm_folder), latent_dim=int(wm.predictor.head.out_features),
-                    wm_horizon=wm.horizon, wm=str(wm_folder))
+        latents = rank_zero_first(lambda: ensure_latents(store_path, wm_folder))
+        meta.update(latents=latents, latent_dim=int(wm.predictor.head.out_features), wm_horizon=wm.horizon,
+                    wm=str(wm_folder))
         if rank_and_world()[0] == 0:
             for name in ("config.yaml", "model.safetensors"):
                 with atomic_path(out / "wm" / name) as tmp:
@@ -55,8 +69,8 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
         from tfs_cli.train.features import cache_vision_features, has_features
 
         key, encoder = "features/vision/dinov2_small", make_vision_encoder(vision, vision_weights)
-        if not has_features(store_path, key):
-            cache_vision_features(store_path, encoder, "dinov2_small")
+        rank_zero_first(lambda: has_features(store_path, key) or cache_vision_features(store_path, encoder,
+                                                                                        "dinov2_small"))
         meta.update(vision_key=key, vision_dim=encoder.out_dim)
     return meta
 

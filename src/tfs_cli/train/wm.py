@@ -9,6 +9,7 @@ import torch
 from torch.nn import functional as F
 
 from tfs_cli.data.store import TrainingStore
+from tfs_cli.errors import TfsError
 from tfs_cli.models.wm import TacForceWM
 from tfs_cli.policies.inputs import causal_wrench
 from tfs_cli.train.loop import Run, pick_device, rank_and_world, train
@@ -89,7 +90,7 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
 
         dist.barrier()
     if condition in ("wrench", "none") and rank == 0:
-        write_latents(model.cpu(), store_path, out.resolve().name, checkpoint_hash(out))
+        write_latents(model.cpu(), store_path, latents_name(out), checkpoint_hash(out))
     return final, model
 
 
@@ -139,6 +140,13 @@ def write_latents(model: TacForceWM, store_path: Path, name: str, checkpoint: st
         group.move(temporary, name)
 
 
+def latents_name(folder: Path) -> str:
+    """The store group name of a run's latents: its folder and parent, e.g. `wm-default` for
+    runs/wm/default, so runs named alike in different folders do not overwrite each other."""
+    folder = folder.resolve()
+    return f"{folder.parent.name}-{folder.name}"
+
+
 def checkpoint_hash(folder: Path) -> str:
     """sha256 of a run's model.safetensors, as `sha256:<hex>`."""
     import hashlib
@@ -151,7 +159,7 @@ def ensure_latents(store_path: Path, wm_folder: Path) -> str:
     """The store key of `wm_folder`'s latents, computing them first when absent or stale."""
     import h5py
 
-    name, digest = wm_folder.resolve().name, checkpoint_hash(wm_folder)
+    name, digest = latents_name(wm_folder), checkpoint_hash(wm_folder)
     with h5py.File(store_path, "r") as f:
         group = f.get(f"features/wm/{name}")
         fresh = group is not None and group.attrs.get("checkpoint") == digest
@@ -174,7 +182,11 @@ def eval_wm(folder: Path, store_path: Path, split: str, batches: int = 32, size:
     config = Run(folder).config()
     length = model.horizon + model.offset
     keys = KEYS if config["condition"] == "rgb" else KEYS[:3]
-    sampler = WindowSampler(store, split, length, keys, seed=12345)
+    try:
+        sampler = WindowSampler(store, split, length, keys, seed=12345)
+    except ValueError:
+        raise TfsError(f"{store_path} has no {split} episode of {length} frames: use --split train, or rebuild the "
+                       "store with a --valid-ratio above 0") from None
     metrics = evaluate(model, sampler, batches, size, torch.device("cpu"))
     store.close()
     return {"condition": config["condition"], "split": split, **metrics,

@@ -1,0 +1,149 @@
+"""The figure analyses (Fig. 5, Fig. 6): the anticipation lead and silhouette metrics on synthetic
+arrays, latents that match the stored ones, the plots, and the `tfs eval wm --figures` and
+`tfs eval policy` commands on the small swiping demos."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import torch
+
+from tests.helpers import policy_preset, run
+from tfs_cli.train.analysis import (
+    anticipation_leads,
+    episode_latents,
+    silhouette,
+    tactile_resultant,
+    tsne_points,
+)
+
+torch.set_num_threads(1)
+
+
+def _steps(frames: int, at: list[int], heights: list[float], width: float = 2.0) -> np.ndarray:
+    t = np.arange(frames, dtype=float)
+    return sum(h / (1 + np.exp(-(t - k) / width)) for k, h in zip(at, heights, strict=True))
+
+
+def test_anticipation_lead_recovers_a_known_shift():
+    frames, transitions = 240, np.array([60, 120, 190])
+    current = _steps(frames, [62, 125, 190], [3.0, -2.0, 0.0]) + 0.01 * np.sin(np.arange(frames))
+    ahead = np.concatenate([current[5:], np.repeat(current[-1], 5)])        # the forecast of t + 5, made at t
+    leads = anticipation_leads(current, 0.8 * ahead + 0.3, transitions, window=30)
+    assert leads[0] == pytest.approx(5.0, abs=0.05) and leads[1] == pytest.approx(5.0, abs=0.05)
+    assert leads[2] is None                                                # no change there: nothing to measure
+    assert anticipation_leads(current, current, transitions, 30)[:2] == [0.0, 0.0]
+    late = np.concatenate([np.repeat(current[0], 3), current[:-3]])
+    assert anticipation_leads(current, late, transitions, 30)[0] == pytest.approx(-3.0, abs=0.05)
+
+
+def test_silhouette_is_high_on_separated_clusters_and_near_zero_on_shuffled_labels(tmp_path):
+    from tfs_cli.report.latent_figures import tsne_figure
+
+    rng = np.random.default_rng(0)
+    centres = 6.0 * rng.normal(size=(3, 16))
+    kinds = ["press", "twist", "slide"]
+    embeddings = np.concatenate([c + rng.normal(size=(12, 16)) for c in centres])
+    labels = [k for k in kinds for _ in range(12)]
+    assert silhouette(embeddings, labels) > 0.6
+    assert abs(silhouette(embeddings, list(rng.permutation(labels)))) < 0.15
+    assert silhouette(embeddings, ["press"] * 36) is None
+    points = tsne_points(embeddings)
+    assert points.shape == (36, 2) and np.allclose(points, tsne_points(embeddings))
+    paths = tsne_figure(points, labels, 0.8, "synthetic", tmp_path)
+    assert all(p.stat().st_size > 1000 for p in paths) and {p.suffix for p in paths} == {".png", ".pdf"}
+
+
+def test_tactile_resultant_ignores_the_steady_grip_and_sees_shear():
+    tactile = np.zeros((4, 2, 35, 20, 3), np.float32)
+    tactile[..., 2] = 0.5                                                   # the grip
+    tactile[2:, :, :, :, 1] = 0.01                                          # a load along the pads
+    np.testing.assert_allclose(tactile_resultant(tactile), [0, 0, 14, 14], atol=1e-4)
+
+
+def test_episode_latents_match_the_stored_ones(demos):
+    from tfs_cli.data.store import TrainingStore
+    from tfs_cli.train.wm import latents_name, load_wm
+
+    store_path, wm = demos
+    store = TrainingStore(store_path)
+    index, start, length = 1, int(store.episodes["start"][1]), int(store.episodes["length"][1])
+    z, ahead = episode_latents(load_wm(wm), store.episode("obs/tactile", index), store.episode("obs/wrench", index))
+    stored = store.file[f"features/wm/{latents_name(wm)}"]
+    np.testing.assert_allclose(z, stored["z"][start: start + length], atol=1e-5)
+    np.testing.assert_allclose(ahead, stored["zhat"][start: start + length, -1], atol=5e-3 * (1 + np.abs(ahead).max()))
+    store.close()
+
+
+def _relabelled_store(store_path, root):
+    """The demo episodes copied into locking, wiping and primitives datasets (six primitives episodes,
+    two of each kind), as one store."""
+    from tfs_cli.data.store import build_store
+
+    with h5py.File(store_path, "r") as f:
+        files = sorted(Path(json.loads(f.attrs["sources"])[0]).glob("episodes/*.h5"))
+    folders = []
+    for task, count in (("locking", 1), ("wiping", 1), ("primitives", 6)):
+        folder = root / task / "episodes"
+        folder.mkdir(parents=True)
+        for seed in range(count):
+            copy = folder / f"episode_{seed:06d}.h5"
+            shutil.copyfile(files[seed % len(files)], copy)
+            with h5py.File(copy, "a") as f:
+                f.attrs["seed"] = seed
+                f.attrs["primitive"] = ("press", "twist", "slide")[seed % 3]
+        folders.append(folder.parent)
+    build_store(folders, root / "store.h5", valid_ratio=0.0)
+    return root / "store.h5"
+
+
+def test_cli_eval_wm_figures(demos, tmp_path, capsys):
+    store, wm = demos
+    relabelled = _relabelled_store(store, tmp_path / "data")
+    out = tmp_path / "figures"
+    code, stdout, err = run(capsys, "eval", "wm", "--ckpt", str(wm), "--data", str(relabelled), "--split", "train",
+                            "--figures", str(out))
+    assert code == 0, err
+    for stem in ("fig5a", "fig5b"):
+        assert all((out / f"{stem}.{ext}").stat().st_size > 1000 for ext in ("png", "pdf")), stem
+    timeline, tsne = json.loads((out / "fig5a.json").read_text()), json.loads((out / "fig5b.json").read_text())
+    assert [e["task"] for e in timeline["episodes"]] == ["locking", "wiping"]
+    assert timeline["checkpoint_step"] == 20 and timeline["perfect_forecast_lead_ms"] == pytest.approx(2000 / 30)
+    assert all(e["split"] == "train" and e["transitions"] for e in timeline["episodes"])
+    assert timeline["all_episodes"]["wiping"]["n_episodes"] == 1
+    assert timeline["n_transitions"] == sum(len(e["transitions"]) for e in timeline["episodes"])
+    assert tsne["kinds"] == {"press": 2, "slide": 2, "twist": 2} and tsne["split"].startswith("all")
+    assert "fig5a: anticipation lead" in stdout and "fig5b: silhouette" in stdout
+    code, _, err = run(capsys, "eval", "wm", "--ckpt", str(wm), "--data", str(store), "--split", "train",
+                       "--figures", str(tmp_path / "none"))
+    assert code == 2 and "no locking, wiping or primitives episodes" in err and len(err.strip().splitlines()) == 1
+
+
+def test_cli_eval_policy_gate_figure(demos, tmp_path, capsys):
+    from tfs_cli.train.policy import train_policy
+
+    store, wm = demos
+    cfg = policy_preset(train_policy={"steps": 2, "val_every": 2})
+    for method in ("tacforesight", "no_adaptive_gate"):
+        train_policy(store, cfg, method, tmp_path / method, ["swiping"], wm)
+    out = tmp_path / "figures"
+    code, stdout, err = run(capsys, "eval", "policy", "--ckpt", str(tmp_path / "tacforesight"), "--data", str(store),
+                            "--figures", str(out), "--task", "swiping")
+    assert code == 0, err
+    assert all((out / f"fig6.{ext}").stat().st_size > 1000 for ext in ("png", "pdf"))
+    summary = json.loads((out / "fig6.json").read_text())
+    with h5py.File(store, "r") as f:
+        assert summary["frames"] == int(f["episodes/length"][summary["episode"]])
+    assert summary["gate_channels"] == cfg["policy"]["width"] and 0 < summary["alpha_mean"] < 1
+    assert summary["checkpoint_step"] == 2 and summary["split"] == "train" and "fig6: gate PC 1" in stdout
+    code, _, err = run(capsys, "eval", "policy", "--ckpt", str(tmp_path / "no_adaptive_gate"), "--data", str(store),
+                       "--figures", str(out), "--task", "swiping")
+    assert code == 2 and "no adaptive gate" in err and len(err.strip().splitlines()) == 1
+    code, _, err = run(capsys, "eval", "policy", "--ckpt", str(tmp_path / "tacforesight"), "--data", str(store),
+                       "--figures", str(out))
+    assert code == 2 and "no wiping_p episode" in err
