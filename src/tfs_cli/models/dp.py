@@ -1,0 +1,77 @@
+"""Diffusion Policy (Chi et al. 2023) and DP+Tactile+Force, two of the paper's baselines.
+
+DP's observation is the wrist image of each of the To = obs_steps frames (the preset's vision
+encoder, trained with the policy on raw images, or the cached features of a frozen one) and the
+normalised K-state proprio history. DP+Tactile+Force adds the current tactile field through a
+tactile tokenizer and the last H frames of 120 Hz wrench through a causal wrench encoder. The
+concatenated features go through the same two-layer condition encoder as TacForeSight's (to
+cond_dim, so every method's U-Net has the same size); the FiLM temporal U-Net predicts the DDPM
+noise and DDIM samples the chunk (`baselines.dp` in the preset: steps and encoder sizes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import torch
+
+from tfs_cli.models.diffusion import Diffusion
+from tfs_cli.models.force import ForceEncoder
+from tfs_cli.models.policy import ACTION_DIM, ChunkPolicy, mlp
+from tfs_cli.models.tactile import TactileTokenizer
+from tfs_cli.models.unet import ConditionalUnet1D
+from tfs_cli.models.vision import make_vision_encoder
+from tfs_cli.policies.inputs import InputSpec
+
+
+class DiffusionPolicy(ChunkPolicy):
+    """cfg: the preset's `policy` section; dp: its `baselines.dp`; stats: normaliser statistics;
+    vision_key, vision_dim: store key and width of a frozen encoder's cached features ("" = train
+    the preset's encoder); extra: width of the features a subclass appends in `features`."""
+
+    def __init__(self, cfg: dict, dp: dict, stats: dict, vision_key: str = "", vision_dim: int = 0,
+                 vision_weights: str | None = None, extra: int = 0):
+        super().__init__(stats)
+        self.vision = make_vision_encoder(cfg["vision"], vision_weights) if not vision_key else None
+        self.image_dim = self.vision.out_dim if self.vision is not None else vision_dim
+        frames, state = cfg["obs_steps"], cfg["state_history"]
+        width = frames * self.image_dim + state * len(stats["state_mean"]) + extra
+        self.encoder = mlp([width, cfg["cond_dim"], cfg["cond_dim"]])
+        unet = cfg["unet"]
+        self.net = ConditionalUnet1D(ACTION_DIM, cfg["cond_dim"], unet["down_dims"], unet["kernel"], unet["step_embed"])
+        self.head = Diffusion(dp["train_steps"], dp["inference_steps"])
+        self.spec = InputSpec(state=state, actions=cfg["horizon"], rgb=frames if self.vision is not None else 0,
+                              vision=vision_key, vision_frames=frames if vision_key else 0)
+
+    def image_features(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        """(B, To, image_dim): the encoder on every observed frame, or the cached features."""
+        if self.vision is None:
+            return batch["vision"].float()
+        rgb = batch["rgb"]
+        return self.vision(rgb.flatten(0, 1)).reshape(len(rgb), rgb.shape[1], -1)
+
+    def features(self, batch: dict[str, torch.Tensor]) -> list[torch.Tensor]:
+        """The observation features, each (B, ·): images over To frames, then the proprio history."""
+        return [self.image_features(batch).flatten(1), self.normalizer.state(batch["state"]).flatten(1)]
+
+    def condition(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        return self.encoder(torch.cat(self.features(batch), dim=-1))
+
+
+class TactileForceDP(DiffusionPolicy):
+    """DP whose features also hold h_tac (tactile tokenizer on the current fields) and h_f (the
+    causal wrench encoder over `wrench_frames` frames of normalised wrench, read at the newest
+    sample, the one taken with the current frame), each of width `policy.width`."""
+
+    def __init__(self, cfg: dict, dp: dict, stats: dict, wrench_frames: int, **vision):
+        width = cfg["width"]
+        super().__init__(cfg, dp, stats, extra=2 * width, **vision)
+        self.tactile = TactileTokenizer(width, dp["tactile_channels"], dp["tactile_levels"], dp["tactile_layers"],
+                                        cfg["heads"])
+        self.force = ForceEncoder(width, width, dp["force_dilations"], scale=(1.0, 1.0))
+        self.spec = replace(self.spec, tactile=1, wrench=wrench_frames)
+
+    def features(self, batch: dict[str, torch.Tensor]) -> list[torch.Tensor]:
+        h_tac = self.tactile(batch["tactile"][:, -1])
+        h_f = self.force(self.normalizer.wrench(batch["wrench"]), causal_windows=True)[:, -1]
+        return [*super().features(batch), h_tac, h_f]

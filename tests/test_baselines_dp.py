@@ -1,0 +1,215 @@
+"""The DP-family baselines: FoAR's contact labels, gate and reactive rule; what DP and DP+T+F
+condition on; each overfits five demos; the trained runs load and act batch-exactly."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+import tfs_cli.policies.dp  # noqa: F401  (registers dp)
+import tfs_cli.policies.dp_tf  # noqa: F401  (registers dp_tf)
+from tests.helpers import policy_preset
+from tfs_cli.data.store import TrainingStore
+from tfs_cli.models.dp import DiffusionPolicy, TactileForceDP
+from tfs_cli.models.foar import ContactGate, FoAR
+from tfs_cli.policies.foar import FoarRuntime, motion_direction, reactive_shift
+from tfs_cli.policies.inputs import PolicySampler
+from tfs_cli.policies.runtime import load_policy
+from tfs_cli.train.policy import episode_stats, train_policy
+
+torch.set_num_threads(1)
+METHODS = ("dp", "dp_tf", "foar")
+# DDPM's epsilon objective fits far slower than TacForeSight's flow matching (with the same network, flow
+# reaches the 80% drop in 250 steps): the overfit runs take the cpu preset's U-Net widths, 20 DDIM steps (dp_tf
+# a 4-channel tactile CNN, for time) and, per method, the (steps, batch) that pass with some margin for the least time.
+OVERFIT = {"dp": (800, 16), "dp_tf": (700, 16), "foar": (800, 24)}
+
+
+@pytest.fixture(scope="module")
+def stats(demos):
+    store = TrainingStore(demos[0])
+    yield episode_stats(store, np.arange(5))
+    store.close()
+
+
+def foar_model(stats, **foar) -> FoAR:
+    cfg = policy_preset()
+    cfg["baselines"]["foar"].update(foar)
+    return FoAR(cfg["policy"], cfg["baselines"]["dp"], cfg["baselines"]["foar"], stats, cfg["wm"]["horizon"]).eval()
+
+
+def quiet_window(frames: int, rows: int) -> torch.Tensor:
+    """(rows, 4·frames, 6) free-space wrench: sensor noise only."""
+    generator = torch.Generator().manual_seed(0)
+    return torch.randn(rows, 4 * frames, 6, generator=generator) * torch.tensor([0.03] * 3 + [0.002] * 3)
+
+
+def test_foar_labels_mark_contact_ahead_by_the_thresholds(stats):
+    model = foar_model(stats)
+    frames = model.spec.future_wrench
+    window = quiet_window(frames, 5)
+    window[1, 4 * frames - 2, 2] = -1.5            # a 1.5 N spike late in the window
+    window[2, 5, 0] = 0.9                          # under the 1 N force threshold
+    window[3, 9, 4] = 0.3                          # a 0.3 N·m torque spike
+    window[4, 9, 4] = 0.15                         # under the 0.2 N·m torque threshold
+    assert model.labels({"future_wrench": window}).tolist() == [0.0, 1.0, 0.0, 1.0, 0.0]
+    strict = foar_model(stats, force_threshold=2.0, torque_threshold=0.1)
+    assert strict.labels({"future_wrench": window}).tolist() == [0.0, 0.0, 0.0, 1.0, 1.0]
+
+
+def test_foar_labels_read_the_samples_after_the_observation(demos, stats):
+    model = foar_model(stats)
+    store = TrainingStore(demos[0])
+    sampler = PolicySampler(store, np.arange(1), model.spec, seed=0)
+    flat = store.episode("obs/wrench", 0).reshape(-1, 6)                   # 120 Hz, sample 4t taken with frame t
+    store.close()
+    contact = (np.linalg.norm(flat[:, :3], axis=1) > 1.0) | (np.linalg.norm(flat[:, 3:], axis=1) > 0.2)
+    frames, last = model.spec.future_wrench, len(flat) // 4 - 1
+    rows = np.arange(last)
+    expected = [contact[4 * t + 1: min(4 * (t + frames), 4 * last) + 1].any() for t in rows]   # frames t+1 … t+F
+    labels = model.labels(sampler.rows_batch(rows)).numpy()
+    assert 0 < labels.mean() < 1
+    np.testing.assert_array_equal(labels, np.array(expected, np.float32))
+
+
+def test_contact_gate_passes_the_force_feature_or_the_neutral_embedding(stats, demos):
+    torch.manual_seed(0)
+    gate = ContactGate(8)
+    h_f = torch.randn(3, 8)
+    assert torch.allclose(gate(h_f, torch.ones(3)), h_f)
+    assert torch.allclose(gate(h_f, torch.zeros(3)), gate.neutral.expand(3, -1))
+    model = foar_model(stats)
+    store = TrainingStore(demos[0])
+    batch = PolicySampler(store, np.arange(5), model.spec, seed=0).batch(0, 16)
+    store.close()
+    with torch.no_grad():
+        phi = model.contact(batch)
+        assert phi.shape == (16,) and ((phi >= 0) & (phi <= 1)).all()
+        h_f = model.wrench_mlp(model.normalizer.wrench(batch["wrench"]).flatten(1))
+        for bias, expected in ((50.0, h_f), (-50.0, model.gate.neutral.expand(16, -1))):
+            model.predictor[-1].bias.fill_(bias)
+            assert torch.allclose(model.features(batch)[-1], expected, atol=1e-5)
+
+
+def test_reactive_shift_fires_only_on_predicted_but_unfelt_contact():
+    chunk = np.zeros((4, 8, 7), np.float32)
+    chunk[:3, :, :3] = [0.006, 0.0, -0.008]                # moving along (0.6, 0, −0.8)
+    direction = motion_direction(chunk)
+    np.testing.assert_allclose(direction[:3], [[0.6, 0.0, -0.8]] * 3, atol=1e-6)
+    assert not direction[3].any()                          # a still chunk has no direction
+    action = chunk[:, 0]
+    phi = np.array([0.9, 0.9, 0.3, 0.9])
+    felt = np.array([False, True, False, False])
+    shifted, fired = reactive_shift(action, phi, felt, direction, 0.003)
+    assert fired.tolist() == [True, False, False, False]
+    np.testing.assert_allclose(shifted[0, :3] - action[0, :3], [0.0018, 0.0, -0.0024], atol=1e-7)
+    np.testing.assert_array_equal(shifted[1:], action[1:])
+    np.testing.assert_array_equal(shifted[0, 3:], action[0, 3:])
+
+
+def test_dp_tf_condition_reads_tactile_and_wrench_and_dp_does_not(demos, stats):
+    cfg = policy_preset()
+    torch.manual_seed(0)
+    dp = DiffusionPolicy(cfg["policy"], cfg["baselines"]["dp"], stats).eval()
+    tf = TactileForceDP(cfg["policy"], cfg["baselines"]["dp"], stats, cfg["wm"]["horizon"]).eval()
+    assert (dp.spec.tactile, dp.spec.wrench) == (0, 0) and (tf.spec.tactile, tf.spec.wrench) == (1, cfg["wm"]["horizon"])
+    store = TrainingStore(demos[0])
+    batch = PolicySampler(store, np.arange(5), tf.spec, seed=0).batch(0, 4)
+    store.close()
+    touched = {**batch, "tactile": batch["tactile"] + 0.3}
+    pushed = {**batch, "wrench": batch["wrench"] + torch.tensor([0.0, 0.0, -3.0, 0.0, 0.0, 0.0])}
+    with torch.no_grad():
+        for changed in (touched, pushed):
+            assert torch.equal(dp.condition(batch), dp.condition(changed))
+            assert not torch.allclose(tf.condition(batch), tf.condition(changed), atol=1e-4)
+
+
+def test_frozen_vision_features_replace_the_encoder(stats):
+    cfg = policy_preset()
+    model = DiffusionPolicy(cfg["policy"], cfg["baselines"]["dp"], stats, vision_key="features/vision/x",
+                            vision_dim=12)
+    frames = cfg["policy"]["obs_steps"]
+    assert model.vision is None and model.spec.rgb == 0 and model.spec.vision_frames == frames
+    batch = {"vision": torch.randn(3, frames, 12), "state": torch.randn(3, cfg["policy"]["state_history"], 17)}
+    assert model.condition(batch).shape == (3, cfg["policy"]["cond_dim"])
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_baseline_overfits_five_demos(demos, tmp_path, method):
+    steps, batch = OVERFIT[method]
+    cfg = policy_preset(train_policy={"steps": steps, "val_every": steps, "batch": batch})
+    cfg["policy"]["unet"]["down_dims"] = [64, 128]
+    cfg["baselines"]["dp"].update(inference_steps=20, tactile_channels=4)
+    final, _ = train_policy(demos[0], cfg, method, tmp_path / "run", ["swiping"], device="cpu")
+    records = [json.loads(line) for line in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    first = records[0]["val_action_error"]
+    assert final["action_error"] <= 0.2 * first, (first, final)
+
+
+@pytest.fixture(scope="module")
+def trained(demos, tmp_path_factory):
+    """method → a 3-step run folder of each baseline."""
+    root = tmp_path_factory.mktemp("baselines")
+    cfg = policy_preset(train_policy={"steps": 3, "val_every": 3})
+    for method in METHODS:
+        train_policy(demos[0], cfg, method, root / method, ["swiping"], device="cpu")
+    return {method: root / method for method in METHODS}
+
+
+def demo_frames(store_path, episodes: int) -> list[dict[str, np.ndarray]]:
+    store = TrainingStore(store_path)
+    frames = [{k: store.episode(f"obs/{k}", e) for k in ("rgb", "tactile", "wrench", "state")}
+              for e in range(episodes)]
+    store.close()
+    for episode in frames:
+        episode["wrench"] = episode["wrench"].reshape(-1, 4, 6)
+    return frames
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_loaded_baseline_acts_and_batching_is_exact(demos, trained, method):
+    policy = load_policy(trained[method])
+    assert policy.needs_rgb and isinstance(policy, FoarRuntime) == (method == "foar")
+    episodes, steps = demo_frames(demos[0], 2), 10
+    policy.reset(seeds=[3, 4])
+    batched = [policy.act({k: np.stack([ep[k][t] for ep in episodes]) for k in episodes[0]}) for t in range(steps)]
+    assert batched[0].shape == (2, 7) and batched[0].dtype == np.float32
+    for row, seed in enumerate((3, 4)):
+        policy.reset(seeds=[seed])
+        alone = [policy.act({k: v[t][None] for k, v in episodes[row].items()}) for t in range(steps)]
+        np.testing.assert_allclose(np.concatenate(alone), np.stack(batched)[:, row], atol=1e-5)
+
+
+def foar_rollout(policy, observation: dict, shift: float, steps: int = 6):
+    """(actions (steps, 7), chunk directions (steps, 3), rule fired (steps,)) of one environment."""
+    policy.model.shift = shift
+    policy.reset(seeds=[0])
+    actions, directions, fired = [], [], []
+    for _ in range(steps):
+        actions.append(policy.act(observation)[0])
+        directions.append(policy.direction[0].copy())
+        fired.append(bool(policy.last_shift[0]))
+        assert policy.last_contact.shape == (1,) and policy.last_contact[0] > 0.99
+    return np.stack(actions), np.stack(directions), np.array(fired)
+
+
+def test_foar_runtime_shifts_predicted_contact_only_while_none_is_felt(demos, trained):
+    policy = load_policy(trained["foar"])
+    with torch.no_grad():
+        policy.model.predictor[-1].bias.fill_(50.0)            # φ ≈ 1: contact always predicted
+    episode = demo_frames(demos[0], 1)[0]
+    quiet = {k: v[0][None] for k, v in episode.items()}
+    quiet["wrench"] = np.zeros((1, 4, 6), np.float32)
+    pressed = {**quiet, "wrench": np.tile(np.float32([0, 0, -5.0, 0, 0, 0]), (1, 4, 1))}
+    plain, directions, fired = foar_rollout(policy, quiet, 0.0)
+    shifted, same_directions, fired = foar_rollout(policy, quiet, 0.003)
+    np.testing.assert_array_equal(directions, same_directions)
+    np.testing.assert_allclose(np.linalg.norm(directions, axis=1), 1.0, atol=1e-6)
+    assert fired.all()
+    np.testing.assert_allclose(shifted[:, :3] - plain[:, :3], 0.003 * directions, atol=1e-6)
+    np.testing.assert_array_equal(shifted[:, 3:], plain[:, 3:])
+    felt_plain, _, _ = foar_rollout(policy, pressed, 0.0)
+    felt_shifted, _, fired = foar_rollout(policy, pressed, 0.003)
+    assert not fired.any()
+    np.testing.assert_array_equal(felt_shifted, felt_plain)
