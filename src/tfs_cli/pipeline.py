@@ -78,8 +78,9 @@ def plan_stages(preset_name: str, cfg: dict) -> list[Stage]:
                                                         "--out", str(folder), *_train_args(folder, wm_steps), *common],
                             wm_steps * rate["wm_step_s"], _run_complete(folder, wm_steps)))
         evaluation = folder / "eval.json"
+        split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
         stages.append(Stage(f"eval wm ({condition})", ["eval", "wm", "--ckpt", str(folder), "--data", str(store),
-                                                       "--json", str(evaluation)],
+                                                       "--split", split, "--json", str(evaluation)],
                             rate["eval_wm_s"], evaluation.exists()))
     methods = [*pipe["methods"], *(["expert"] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells
