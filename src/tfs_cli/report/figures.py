@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 
-from tfs_cli.atomic import atomic_path
 from tfs_cli.plots import plt
 from tfs_cli.report.cells import Table
 
@@ -41,9 +40,6 @@ def table_chart(table: Table, out_dir: Path, stem: str = "table1") -> list[Path]
     ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.32), frameon=False)
     ax.grid(axis="y", color="0.9", lw=0.6)
     ax.set_axisbelow(True)
-    paths = [out_dir / f"{stem}.png", out_dir / f"{stem}.pdf"]
-    for path in paths:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=150, format=path.suffix[1:], bbox_inches="tight")
-    plt.close(fig)
-    return paths
+    from tfs_cli.report.latent_figures import save_figure
+
+    return save_figure(fig, out_dir, stem)

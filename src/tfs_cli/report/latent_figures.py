@@ -14,7 +14,7 @@ from tfs_cli.plots import plt
 KIND_COLOURS = {"press": "#1f77b4", "twist": "#d62728", "slide": "#2ca02c"}
 
 
-def _save(fig: plt.Figure, out_dir: Path, stem: str) -> list[Path]:
+def save_figure(fig: plt.Figure, out_dir: Path, stem: str) -> list[Path]:
     """Write `stem`.png and `stem`.pdf into `out_dir` and close the figure."""
     paths = [out_dir / f"{stem}.png", out_dir / f"{stem}.pdf"]
     for path in paths:
@@ -44,7 +44,7 @@ def timeline_figure(panels: list[dict], out_dir: Path, stem: str = "fig5a") -> l
     axes[-1, 0].set_xlabel("time (s)")
     axes[0, 0].legend(fontsize=7, loc="lower left", frameon=False)
     fig.tight_layout()
-    return _save(fig, out_dir, stem)
+    return save_figure(fig, out_dir, stem)
 
 
 def tsne_figure(points: np.ndarray, kinds: list[str], score: float | None, title: str, out_dir: Path,
@@ -61,7 +61,7 @@ def tsne_figure(points: np.ndarray, kinds: list[str], score: float | None, title
     ax.set_xticks([])
     ax.set_yticks([])
     ax.legend(fontsize=7, frameon=False)
-    return _save(fig, out_dir, stem)
+    return save_figure(fig, out_dir, stem)
 
 
 def gate_figure(time: np.ndarray, resultant: np.ndarray, gate: np.ndarray, force: np.ndarray,
@@ -94,4 +94,4 @@ def gate_figure(time: np.ndarray, resultant: np.ndarray, gate: np.ndarray, force
     bottom.set_xlabel("time (s)")
     handles = bottom.get_legend_handles_labels()[0] + twin.get_legend_handles_labels()[0]
     bottom.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="upper left", frameon=False)
-    return _save(fig, out_dir, stem)
+    return save_figure(fig, out_dir, stem)
