@@ -137,6 +137,7 @@ def test_one_or_two_workers_and_a_resume_give_the_same_records(tmp_path):
     seeds = {(r["setting"], r["trial"]): r["seed"] for r in one if r["method"] == "dp"}
     assert all(seeds["wiping", r["trial"]] == r["seed"] == BASE + r["trial"] for r in one)     # paired trials
     assert one[0]["checkpoint"].startswith("sha256:") and one[0]["replan_latency_ms"]["max"] >= 0
+    assert all(0 <= r["latency_ms"]["mean"] <= r["latency_ms"]["max"] for r in one)
 
     run_bench(make_plan(tmp_path, "two", cells, specs, workers=2, videos="failures"))
     assert by_trial(read_trials(tmp_path / "two" / TRIALS)) == by_trial(one)

@@ -72,7 +72,7 @@ def _quantiles(seconds: list[float]) -> dict[str, float] | None:
         return None
     ms = np.asarray(seconds) * 1000
     return {name: round(float(np.percentile(ms, q)), 3) for name, q in (("p50", 50), ("p90", 90), ("p99", 99))} | {
-        "max": round(float(ms.max()), 3)}
+        "max": round(float(ms.max()), 3), "mean": round(float(ms.mean()), 3)}
 
 
 def without_wall_clock(record: dict) -> dict:

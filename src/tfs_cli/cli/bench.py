@@ -67,8 +67,11 @@ def bench(
     console = Console()
     board = _Board(plan)
     live = Live(console=console, refresh_per_second=2)
+    shown = False
 
     def on_start(pending: int) -> None:          # the checks have passed: show the table
+        nonlocal shown
+        shown = True
         board.start(pending)
         live.update(board.render())
         live.start()
@@ -81,6 +84,8 @@ def bench(
         stats = run_bench(plan, on_start=on_start, on_record=on_record)
     finally:
         live.stop()
+        if shown and not console.is_terminal:
+            console.line()                       # rich ends a non-terminal live frame without a newline
     _summary(console, plan, board, stats)
 
 
