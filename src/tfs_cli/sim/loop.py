@@ -147,7 +147,7 @@ class EpisodeLoop:
         frame.wrench_time = frame.time + np.arange(per_frame) * (self.steps_per_wrench * m.opt.timestep)
         for kind in UNSTABLE:
             if d.warning[kind].number:
-                raise SimulationUnstable(f"{kind.name} near t = {d.time:.3f} s")
+                raise SimulationUnstable(f"{kind.name} in the frame at t = {frame.time:.3f} s")
         self._pending = None
         self.frame_index += 1
         return frame
