@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install test lint demo probe bench-sim bench-collect bench-experts bench-wm-conditions docs-figures clean
+.PHONY: install test lint demo probe bench-sim bench-collect bench-experts bench-wm-conditions bench-table1 docs-figures clean
 
 install: $(BIN)/tfs
 
@@ -53,6 +53,10 @@ bench-wm-conditions: install
 	  set -- $$spec; $(BIN)/tfs collect --task $$1 --episodes $$2 --out out/wm_data/$$1 || exit 1; done
 	$(BIN)/tfs convert out/wm_data/* --to store --out out/wm_data/store.h5 --valid-ratio 0.15
 	$(BIN)/python benchmarks/wm_conditions.py out/wm_data/store.h5 --preset cpu --out out/wm_conditions
+
+# the full Table I through tfs bench, timed (docs/performance.md): needs at least one checkpoint per method under runs/
+bench-table1: install
+	rm -rf out/table1; $(BIN)/python benchmarks/table1_timing.py --runs runs --out out/table1 --workers 2
 
 # regenerate every picture in docs/img
 docs-figures: install
