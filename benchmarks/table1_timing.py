@@ -32,7 +32,7 @@ TABLE_I_METHODS = ("tacforesight", *BASELINES)
 
 def stand_in_runs(runs: Path, staged: Path) -> dict[str, str]:
     """Link every Table I cell under `staged/policy` to its checkpoint or a stand-in; returns
-    {"method/setting": "own" | "stand-in for <setting>"}."""
+    {"method/setting": "own" | "stand-in: <the setting it was trained on>"}."""
     origin = {}
     for method in TABLE_I_METHODS:
         trained = [s for s in SETTINGS if (policy_folder(runs, method, s) / "model.safetensors").is_file()]
