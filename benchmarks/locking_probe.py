@@ -1,0 +1,63 @@
+"""Where a Locking policy misses: per trial, the bulb's lowest pin height above the socket floor,
+and at that moment the bulb axis's horizontal offset from the socket axis and the pin-yaw error
+(mod 180°, the two pins are symmetric). Reads the simulator's privileged state every frame of
+the same rollout `tfs bench` runs (seeds seed_base + k).
+
+    python benchmarks/locking_probe.py runs/policy/tacforesight/locking [--trials 6]
+
+Reference: the base seats when its axis is within 1.5 mm of the socket's (radius 15 mm in a
+16.5 mm bore); the pins ride 3.5–8.5 mm above the floor in the channel; the wall is 25 mm tall.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+
+from tfs_cli.bench import rollout  # noqa: E402
+from tfs_cli.config import load_preset  # noqa: E402
+from tfs_cli.policies.runtime import load_policy  # noqa: E402
+from tfs_cli.sim.tasks.locking import wrap  # noqa: E402
+from tfs_cli.sim.tasks.spec import load_task_spec  # noqa: E402
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("policy", type=Path, help="a Locking checkpoint folder")
+    parser.add_argument("--trials", type=int, default=6)
+    parser.add_argument("--preset", default="cpu")
+    args = parser.parse_args()
+    cfg = load_preset(args.preset)
+    lowest: dict[int, tuple[float, float, float]] = {}      # seed -> (pin height, offset, yaw error)
+    step = rollout._Row.step
+
+    def probed_step(row, action, policy_done):
+        ended = step(row, action, policy_done)
+        task, data = row.task, row.task.cell.data
+        origin, _ = task.socket_pose()
+        height = min(data.geom_xpos[p][2] for p in task.pins) - origin[2] - 0.004
+        if height < lowest.get(row.outcome.seed, (np.inf,))[0]:
+            twist, _ = task.pin_state()
+            offset = float(np.hypot(*(data.xpos[task.bulb_body][:2] - origin[:2])))
+            lowest[row.outcome.seed] = (height, offset, float(np.degrees(wrap(2 * twist) / 2)))
+        return ended
+
+    rollout._Row.step = probed_step
+    outcomes = []
+    base = cfg["bench"]["seed_base"]
+    rollout.run_trials(load_policy(args.policy), load_task_spec("locking"), cfg["sim"],
+                       [(k, base + k) for k in range(args.trials)], outcomes.append,
+                       cameras=rollout.CameraPool(cfg["sim"]["camera"]["width"], cfg["sim"]["camera"]["height"]))
+    print(f"{'seed':>7}{'score':>7}{'lowest pin (mm)':>17}{'axis offset (mm)':>18}{'yaw error (deg)':>17}")
+    for out in sorted(outcomes, key=lambda o: o.seed):
+        height, offset, yaw = lowest[out.seed]
+        print(f"{out.seed:>7}{out.score:>7.2f}{1000 * height:>17.1f}{1000 * offset:>18.1f}{yaw:>+17.1f}")
+
+
+if __name__ == "__main__":
+    main()
