@@ -39,3 +39,24 @@ def policy_preset(**sections) -> dict:
     for name, values in sections.items():
         cfg[name].update(values)
     return cfg
+
+
+def run_two_ranks(target, args: tuple, timeout: float) -> dict:
+    """Spawn gloo ranks 0 and 1 as `target(rank, *args, port, digests)` on a free local port; assert
+    both exit cleanly and return the `digests` dict they filled."""
+    import socket
+
+    import torch.multiprocessing as mp
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    context = mp.get_context("spawn")
+    digests = context.Manager().dict()
+    processes = [context.Process(target=target, args=(rank, *args, port, digests)) for rank in range(2)]
+    for p in processes:
+        p.start()
+    for p in processes:
+        p.join(timeout)
+        assert p.exitcode == 0
+    return dict(digests)

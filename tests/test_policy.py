@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from tests.helpers import policy_preset as preset
-from tests.helpers import run
+from tests.helpers import run, run_two_ranks
 from tfs_cli.config import load_preset
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.models.fusion import ChannelGate, TactileInteraction
@@ -158,22 +158,7 @@ def _ddp_rank(rank: int, store: str, wm: str, out: str, port: int, digests) -> N
 
 def test_data_parallel_ranks_agree(demos, tmp_path):
     """Two gloo ranks: their own batches, averaged gradients, identical EMA weights; rank 0 writes."""
-    import socket
-
-    import torch.multiprocessing as mp
-
     store, wm = demos
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    context = mp.get_context("spawn")
-    digests = context.Manager().dict()
-    processes = [context.Process(target=_ddp_rank, args=(r, str(store), str(wm), str(tmp_path / "ddp"), port, digests))
-                 for r in range(2)]
-    for p in processes:
-        p.start()
-    for p in processes:
-        p.join(180)
-        assert p.exitcode == 0
+    digests = run_two_ranks(_ddp_rank, (str(store), str(wm), str(tmp_path / "ddp")), timeout=180)
     assert digests[0] == digests[1]
     assert (tmp_path / "ddp" / "model.safetensors").exists()

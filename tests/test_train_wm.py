@@ -7,7 +7,7 @@ import pytest
 import torch
 from safetensors.torch import load_file
 
-from tests.helpers import run
+from tests.helpers import run, run_two_ranks
 from tfs_cli.config import load_preset
 from tfs_cli.data.episode import write_episode
 from tfs_cli.data.store import build_store
@@ -117,22 +117,7 @@ def _ddp_rank(rank: int, store_path: str, out: str, port: int, digests) -> None:
 
 def test_data_parallel_ranks_agree(store, tmp_path):
     """Two gloo ranks on one machine: different batches, averaged gradients, identical weights."""
-    import socket
-
-    import torch.multiprocessing as mp
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    context = mp.get_context("spawn")
-    digests = context.Manager().dict()
-    processes = [context.Process(target=_ddp_rank, args=(r, str(store), str(tmp_path / "ddp"), port, digests))
-                 for r in range(2)]
-    for p in processes:
-        p.start()
-    for p in processes:
-        p.join(120)
-        assert p.exitcode == 0
+    digests = run_two_ranks(_ddp_rank, (str(store), str(tmp_path / "ddp")), timeout=120)
     assert digests[0] == digests[1]
     assert (tmp_path / "ddp" / "model.safetensors").exists()
 
