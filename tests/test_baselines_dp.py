@@ -29,7 +29,7 @@ OVERFIT = {"dp": (800, 16), "dp_tf": (700, 16), "foar": (800, 24)}
 @pytest.fixture(scope="module")
 def stats(demos):
     store = TrainingStore(demos[0])
-    yield episode_stats(store, np.arange(5))
+    yield episode_stats(store, np.arange(5), policy_preset()["policy"])
     store.close()
 
 

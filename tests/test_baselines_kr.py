@@ -14,18 +14,20 @@ from tfs_cli.models.rdp import RDP
 from tfs_cli.policies.inputs import PolicySampler
 from tfs_cli.policies.kinedex import ForceLoop, KineDexRuntime, build, tool_axis
 from tfs_cli.policies.runtime import load_policy
+from tfs_cli.sim.actions import tcp_pose
 from tfs_cli.train.policy import episode_stats, train_policy
 
 torch.set_num_threads(1)
 
 # the fewest steps (test preset, lr 0.002, batch 32) that pass with margin: DDPM's epsilon objective fits the
-# 56-value chunk far slower than flow matching (KineDex 0.75 → 0.12 at 800 steps, 0.28 at 600); RDP diffuses an
+# 56-value chunk far slower than flow matching (KineDex 0.74 → 0.16 at 800 steps with chunk-frame actions, which
+# fail the 80% drop; 0.12 at 800 with step-frame ones); RDP diffuses an
 # 8-value latent and reaches 0.38 → 0.05 at 400
-OVERFIT = {"kinedex": 800, "rdp": 400}
+OVERFIT = {"kinedex": 1000, "rdp": 400}
 
 
 def stats_of(store) -> dict:
-    return episode_stats(TrainingStore(store), np.arange(5))
+    return episode_stats(TrainingStore(store), np.arange(5), policy_preset()["policy"])
 
 
 def unit_stats() -> dict:
@@ -95,7 +97,8 @@ def test_kinedex_force_loop_pushes_along_the_tool_axis_within_its_clamp():
     state = np.zeros((2, 17), np.float32)
     state[0, 3:9], state[1, 3:9] = rotation_6d(np.eye(3)), rotation_6d(tilted)
     np.testing.assert_allclose(tool_axis(state), [[0, 0, 1], tilted[:, 2]], atol=1e-6)
-    runtime.chunk = np.zeros((2, cfg["policy"]["horizon"], 7), np.float32)
+    runtime.chunk = np.zeros((2, cfg["policy"]["horizon"], 7), np.float32)   # hold the re-planning pose
+    runtime.anchor = tcp_pose(state)
     runtime.forces = np.full((2, cfg["policy"]["horizon"]), 3.0)
     wrench = np.zeros((2, 4, 6), np.float32)
     wrench[:, :, 2] = [[-3.0], [-1.0]]            # measured F_n = 3 N (no gap) and 1 N (2 N short)

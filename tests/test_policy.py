@@ -10,8 +10,9 @@ from tests.helpers import run, run_two_ranks
 from tfs_cli.config import load_preset
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.models.fusion import ChannelGate, TactileInteraction
-from tfs_cli.policies.inputs import PolicySampler, causal_wrench
+from tfs_cli.policies.inputs import InputSpec, PolicySampler, causal_wrench, chunk_rows
 from tfs_cli.policies.runtime import load_policy
+from tfs_cli.sim.actions import absolute_targets, relative_actions, tcp_pose
 from tfs_cli.train.policy import train_policy
 
 
@@ -47,6 +48,23 @@ def test_policy_overfits_five_demos(demos, tmp_path):
     records = [json.loads(line) for line in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
     first = records[0]["val_action_error"]
     assert final["action_error"] <= 0.2 * first, (first, final)
+
+
+def test_chunk_frame_targets_are_the_demos_targets(demos):
+    """The anchored chunk of frame t, taken back to each frame's own TCP, is the stored actions of
+    frames t … t+L−1 (its first action is frame t's own); later actions differ as the demos move."""
+    data = TrainingStore(demos[0])
+    anchored = PolicySampler(data, np.arange(2), InputSpec(actions=6, action_frame="chunk"), seed=0)
+    stepwise = PolicySampler(data, np.arange(2), InputSpec(actions=6), seed=0)
+    rows = np.arange(anchored.frames)
+    chunk = anchored.rows_batch(rows)["action"].numpy()
+    stored = stepwise.rows_batch(rows)["action"].numpy()
+    states = anchored.data["tcp"]
+    pos, rot, width = absolute_targets(chunk, *tcp_pose(states[rows][:, None]))
+    again = relative_actions(pos, rot, width, *tcp_pose(states[chunk_rows(rows, anchored.last, 6)]))
+    np.testing.assert_allclose(chunk[:, 0], stored[:, 0], atol=1e-6)
+    np.testing.assert_allclose(again, stored, atol=1e-6)
+    assert np.abs(chunk[:, -1, :3] - stored[:, -1, :3]).max() > 1e-3
 
 
 def test_runtime_inputs_equal_training_windows_and_batching_is_exact(demos, tmp_path):

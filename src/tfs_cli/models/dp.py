@@ -21,7 +21,7 @@ from tfs_cli.models.policy import ACTION_DIM, ChunkPolicy, mlp
 from tfs_cli.models.tactile import TactileTokenizer
 from tfs_cli.models.unet import ConditionalUnet1D
 from tfs_cli.models.vision import make_vision_encoder
-from tfs_cli.policies.inputs import InputSpec
+from tfs_cli.policies.inputs import InputSpec, action_frame
 
 
 class DiffusionPolicy(ChunkPolicy):
@@ -40,8 +40,9 @@ class DiffusionPolicy(ChunkPolicy):
         unet = cfg["unet"]
         self.net = ConditionalUnet1D(ACTION_DIM, cfg["cond_dim"], unet["down_dims"], unet["kernel"], unet["step_embed"])
         self.head = Diffusion(dp["train_steps"], dp["inference_steps"])
-        self.spec = InputSpec(state=state, actions=cfg["horizon"], rgb=frames if self.vision is not None else 0,
-                              vision=vision_key, vision_frames=frames if vision_key else 0)
+        self.spec = InputSpec(state=state, actions=cfg["horizon"], action_frame=action_frame(cfg),
+                              rgb=frames if self.vision is not None else 0, vision=vision_key,
+                              vision_frames=frames if vision_key else 0)
 
     def image_features(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
         """(B, To, image_dim): the encoder on every observed frame, or the cached features."""

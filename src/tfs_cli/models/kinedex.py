@@ -21,7 +21,7 @@ from tfs_cli.models.policy import ACTION_DIM, ChunkPolicy, mlp
 from tfs_cli.models.tactile import TactileTokenizer
 from tfs_cli.models.unet import ConditionalUnet1D
 from tfs_cli.models.vision import make_vision_encoder
-from tfs_cli.policies.inputs import InputSpec
+from tfs_cli.policies.inputs import InputSpec, action_frame
 
 FORCE_AXIS = 2          # the wrench channel along the tool axis (sensor z; pressing reads F_z < 0)
 
@@ -80,7 +80,8 @@ class KineDex(ChunkPolicy):
         self.force_weight = base["force_weight"]
         self.force_control = {k: base[k] for k in ("force_gain", "force_limit", "stiffness")}
         # the force labels: frame t from the wrench stream, frames t+1 … t+L−1 from future_wrench
-        self.spec = InputSpec(**self.observe.spec_fields, actions=horizon, wrench=1, future_wrench=horizon - 1)
+        self.spec = InputSpec(**self.observe.spec_fields, actions=horizon, action_frame=action_frame(cfg), wrench=1,
+                              future_wrench=horizon - 1)
 
     def condition(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
         return self.observe(batch, self.normalizer)

@@ -21,7 +21,7 @@ from tfs_cli.models.normalize import Normalizer
 from tfs_cli.models.tactile import TactileTokenizer
 from tfs_cli.models.unet import ConditionalUnet1D
 from tfs_cli.models.vision import make_vision_encoder
-from tfs_cli.policies.inputs import InputSpec
+from tfs_cli.policies.inputs import InputSpec, action_frame
 
 ACTION_DIM = 7
 # variant → (tactile interaction mode, adaptive gate, reads the world model)
@@ -110,7 +110,7 @@ class TacForeSight(ChunkPolicy):
         self.head = FlowMatching(cfg["flow_steps"], cfg["time_law"])
         frames = cfg["obs_steps"]
         self.spec = InputSpec(
-            state=cfg["state_history"], actions=cfg["horizon"],
+            state=cfg["state_history"], actions=cfg["horizon"], action_frame=action_frame(cfg),
             rgb=frames if vision is not None else 0, vision=vision_key, vision_frames=frames if vision_key else 0,
             latents=latents if uses_wm else "", horizon=wm_horizon if uses_wm else 0,
             tactile=0 if uses_wm else 1, wrench=0 if uses_wm else wm_horizon)

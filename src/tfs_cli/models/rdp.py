@@ -20,7 +20,7 @@ from tfs_cli.models.diffusion import Diffusion
 from tfs_cli.models.kinedex import ObservationEncoder
 from tfs_cli.models.policy import ACTION_DIM, ChunkPolicy
 from tfs_cli.models.unet import ConditionalUnet1D
-from tfs_cli.policies.inputs import InputSpec
+from tfs_cli.policies.inputs import InputSpec, action_frame
 
 FEEDBACKS = ("wrench", "tactile")
 TACTILE_DIM = 2 * 35 * 20 * 3
@@ -121,7 +121,8 @@ class RDP(ChunkPolicy):
                              f"must be divisible by {self.net.factor}, the U-Net's downsampling")
         self.head = Diffusion(base["train_steps"], base["inference_steps"])
         streams = ({"wrench": 1, "future_wrench": horizon - 1} if self.pca is None else {"tactile": 1})
-        self.spec = InputSpec(**{**self.observe.spec_fields, **streams}, actions=horizon)
+        self.spec = InputSpec(**{**self.observe.spec_fields, **streams}, actions=horizon,
+                              action_frame=action_frame(cfg))
 
     def fit_data(self, sampler) -> None:
         if self.pca is not None:

@@ -14,7 +14,10 @@ frame (the end repeats the last action). Batch keys and shapes:
                                  (the store's frame k holds t_k … t_k + 3/120 s, which a live
                                  controller does not have yet; `causal_wrench` converts)
   z, zhat (B, H, D)              world-model latents of the last H frames, and the chunk forecast at t
-  action  (B, L, 7)              the chunk to predict (training only)
+  action  (B, L, 7)              the chunk to predict (training only), each action relative to the
+                                 TCP of its own frame (`action_frame` "step": the store's `action`)
+                                 or of frame t, the chunk's first (“chunk”: targets anchored where
+                                 the policy observed, so a chunk executes as a trajectory)
   future_wrench (B, 4·F, 6)      the wrench of frames t+1 … t+F, clamped (training labels only)
 """
 
@@ -26,6 +29,19 @@ import numpy as np
 import torch
 
 from tfs_cli.data.store import TrainingStore
+from tfs_cli.errors import TfsError
+from tfs_cli.sim.actions import relative_actions, rotation_from_6d, tcp_pose
+
+ACTION_FRAMES = ("step", "chunk")
+
+
+def action_frame(policy_cfg: dict) -> str:
+    """`policy.action_frame` (ACTION_FRAMES); a run recorded before the key existed used "step"."""
+    frame = policy_cfg.get("action_frame", "step")
+    if frame not in ACTION_FRAMES:
+        raise TfsError(f"policy.action_frame must be one of {', '.join(ACTION_FRAMES)}, not {frame!r}: "
+                       "fix the preset or --set policy.action_frame=chunk")
+    return frame
 
 
 @dataclass(frozen=True)
@@ -40,6 +56,7 @@ class InputSpec:
     horizon: int = 0          # H, latent history length (with `latents`)
     actions: int = 0          # L, chunk length
     future_wrench: int = 0    # frames t+1 … of 120 Hz wrench after t (training labels only)
+    action_frame: str = "step"  # the TCP each chunk action is relative to (ACTION_FRAMES)
 
     def frame_streams(self) -> dict[str, tuple[str, int]]:
         """Batch key → (store key, frames of history) of the streams read frame by frame."""
@@ -81,7 +98,9 @@ class PolicySampler:
         keys = {k: v[0] for k, v in spec.frame_streams().items()}
         if spec.latents:
             keys["zhat"] = f"{spec.latents}/zhat"
-        if spec.actions:
+        if spec.actions and spec.action_frame == "chunk":
+            keys.update(targets="frames/action_abs", tcp="frames/obs/state")
+        elif spec.actions:
             keys["action"] = "frames/action"
         if spec.future_wrench:
             keys["future_wrench"] = "frames/obs/wrench"
@@ -99,8 +118,10 @@ class PolicySampler:
             out[name] = self.data[name][history_rows(rows, self.first[rows], length)]
         if "zhat" in self.data:
             out["zhat"] = self.data["zhat"][rows].astype(np.float32)
-        if "action" in self.data:
-            out["action"] = self.data["action"][chunk_rows(rows, self.last[rows], self.spec.actions)]
+        if self.spec.actions:
+            chunk = chunk_rows(rows, self.last[rows], self.spec.actions)
+            out["action"] = (anchored_chunks(self.data["targets"], self.data["tcp"], rows, chunk)
+                             if "targets" in self.data else self.data["action"][chunk])
         if "future_wrench" in self.data:
             ahead = chunk_rows(rows + 1, self.last[rows], self.spec.future_wrench)
             out["future_wrench"] = self.data["future_wrench"][ahead]
@@ -109,6 +130,28 @@ class PolicySampler:
     def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:
         rng = np.random.default_rng([self.seed, index])
         return self.rows_batch(rng.integers(self.frames, size=size))
+
+
+def anchored_chunks(targets: np.ndarray, states: np.ndarray, rows: np.ndarray, chunk: np.ndarray) -> np.ndarray:
+    """Absolute targets (N, 10) (`action_abs`) of the `chunk` rows (B, L) as 7-D actions relative to
+    the TCP of `rows` (B,) (from `states` (N, 17)) → (B, L, 7)."""
+    target = targets[chunk]
+    ref_pos, ref_rot = tcp_pose(states[rows][:, None])
+    return relative_actions(target[..., :3], rotation_from_6d(target[..., 3:9]), target[..., 9], ref_pos, ref_rot)
+
+
+def chunk_action_range(targets: np.ndarray, states: np.ndarray, lengths: np.ndarray, horizon: int,
+                       block: int = 8192) -> tuple[np.ndarray, np.ndarray]:
+    """Per-channel (min, max) (7,) of the anchored chunks of every frame of consecutive episodes of
+    `lengths` frames: the normaliser range of `action_frame` "chunk"."""
+    first = np.repeat(np.cumsum(lengths) - lengths, lengths)
+    last = first + np.repeat(lengths, lengths) - 1
+    low, high = np.full(7, np.inf), np.full(7, -np.inf)
+    for start in range(0, len(first), block):
+        rows = np.arange(start, min(start + block, len(first)))
+        actions = anchored_chunks(targets, states, rows, chunk_rows(rows, last[rows], horizon)).reshape(-1, 7)
+        low, high = np.minimum(low, actions.min(0)), np.maximum(high, actions.max(0))
+    return low, high
 
 
 def episode_rows(store: TrainingStore, episodes: np.ndarray) -> np.ndarray:

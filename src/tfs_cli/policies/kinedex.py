@@ -19,15 +19,13 @@ import torch
 from tfs_cli.models.kinedex import FORCE_AXIS, KineDex
 from tfs_cli.policies.registry import Method, register
 from tfs_cli.policies.runtime import ChunkRuntime
+from tfs_cli.sim.actions import rotation_from_6d
 
 
 def tool_axis(state: np.ndarray) -> np.ndarray:
     """(B, 17) states → (B, 3) TCP z axes: the third column of the rotation whose first two columns
-    are state[:, 3:9] (Gram–Schmidt, as `sim.actions.rotation_from_6d`)."""
-    a = state[:, 3:6] / np.linalg.norm(state[:, 3:6], axis=1, keepdims=True)
-    b = state[:, 6:9] - a * np.sum(a * state[:, 6:9], axis=1, keepdims=True)
-    b /= np.linalg.norm(b, axis=1, keepdims=True)
-    return np.cross(a, b)
+    are state[:, 3:9]."""
+    return rotation_from_6d(state[:, 3:9])[..., 2]
 
 
 class ForceLoop:
@@ -71,7 +69,7 @@ class KineDexRuntime(ChunkRuntime):
     def step_action(self, k: int, observation: dict[str, np.ndarray]) -> np.ndarray:
         measured = -np.asarray(observation["wrench"], float)[:, :, FORCE_AXIS].mean(1)
         offset = self.loop.update(self.forces[:, k], measured)
-        action = self.chunk[:, k].astype(np.float32)
+        action = self.executed(self.chunk[:, k], observation)
         action[:, :3] += (offset[:, None] * tool_axis(np.asarray(observation["state"], float))).astype(np.float32)
         return action
 

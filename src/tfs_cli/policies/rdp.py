@@ -14,7 +14,7 @@ from tfs_cli.policies.runtime import ChunkRuntime
 
 
 class RDPRuntime(ChunkRuntime):
-    """`chunk` (B, L, 7) holds the executed actions up to the current step and the plan decoded with
+    """`chunk` (B, L, 7) holds the executed actions (in the model's action frame) up to the current step and the plan decoded with
     the re-planning frame's feedback held after it."""
 
     def __init__(self, model: RDP, execute: int, wm=None, vision=None, device: str = "cpu"):
@@ -33,7 +33,7 @@ class RDPRuntime(ChunkRuntime):
         self.feedback.append(self.model.frame_feedback(frame.to(self.device)))
         action = self.model.decode(self.latent, torch.stack(self.feedback, dim=1))[:, -1].float().cpu().numpy()
         self.chunk[:, k] = action
-        return action
+        return self.executed(action, observation)
 
 
 def build(preset: dict, meta: dict) -> RDP:

@@ -1,7 +1,9 @@
 """The runtime policy every method shares (docs/interfaces.md): `reset(seeds)` and
 `act(observation) -> (B, 7)` for B environments stepped together, holding its own histories,
 running the frozen world model and vision encoder on each new frame, re-planning a chunk of L
-actions every n steps, and returning the next action of the current chunk.
+actions every n steps, and returning the next action of the current chunk. A chunk learned in
+`action_frame` "chunk" holds targets relative to the TCP measured at its re-planning frame; each is
+returned relative to the TCP measured now, the convention the controller and the bench take.
 
     policy = load_policy(Path("runs/policy/tacforesight/wiping"))
     policy.reset(seeds=[0])
@@ -20,6 +22,7 @@ import yaml
 from tfs_cli.errors import TfsError
 from tfs_cli.models.policy import ACTION_DIM, ChunkPolicy
 from tfs_cli.policies.inputs import History
+from tfs_cli.sim.actions import absolute_targets, relative_actions, tcp_pose
 
 
 class ChunkRuntime:
@@ -35,6 +38,7 @@ class ChunkRuntime:
         self.needs_rgb = bool(self.spec.rgb or self.spec.vision)
         self.generators: list[torch.Generator] = []
         self.chunk: np.ndarray | None = None
+        self.anchor: tuple[np.ndarray, np.ndarray] | None = None   # TCP pose (B, 3), (B, 3, 3) at re-planning
         self.zhat: torch.Tensor | None = None              # the last forecast (B, H, D), made at re-planning
         self.steps = 0
         self.last_latency: tuple[float, bool] = (0.0, False)
@@ -57,6 +61,7 @@ class ChunkRuntime:
         self.history.push(self.frame_values(observation))
         replan = self.steps % self.execute == 0
         if replan:
+            self.anchor = tcp_pose(observation["state"])
             self.chunk = self.plan(self.history.inputs())
         action = self.step_action(self.steps % self.execute, observation)
         self.steps += 1
@@ -88,7 +93,15 @@ class ChunkRuntime:
 
     def step_action(self, k: int, observation: dict[str, np.ndarray]) -> np.ndarray:
         """The action (B, 7) executed k steps after the last re-planning."""
-        return self.chunk[:, k].astype(np.float32)
+        return self.executed(self.chunk[:, k], observation)
+
+    def executed(self, planned: np.ndarray, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """Chunk actions (B, 7) in the model's `action_frame` → actions relative to the TCP of
+        `observation["state"]` (B, 17), as executed."""
+        if self.spec.action_frame == "step":
+            return planned.astype(np.float32)
+        pos, rot, width = absolute_targets(planned, *self.anchor)
+        return relative_actions(pos, rot, width, *tcp_pose(observation["state"]))
 
 
 def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = None):

@@ -15,7 +15,7 @@ from tfs_cli.atomic import atomic_path
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.errors import TfsError
 from tfs_cli.models.normalize import compute_stats
-from tfs_cli.policies.inputs import PolicySampler, episode_rows, gather_rows
+from tfs_cli.policies.inputs import PolicySampler, action_frame, chunk_action_range, episode_rows, gather_rows
 from tfs_cli.policies.registry import get_method
 from tfs_cli.train.loop import Run, make_ema, pick_device, rank_and_world, train
 
@@ -85,12 +85,19 @@ def episode_split(store: TrainingStore, tasks: list[str] | None) -> tuple[np.nda
     return train_episodes, valid_episodes if len(valid_episodes) else train_episodes
 
 
-def episode_stats(store: TrainingStore, episodes: np.ndarray) -> dict[str, list[float]]:
-    """Normaliser statistics over the frames of `episodes` (sorted indices)."""
+def episode_stats(store: TrainingStore, episodes: np.ndarray, policy_cfg: dict) -> dict[str, list[float]]:
+    """Normaliser statistics over the frames of `episodes` (sorted indices); with `action_frame`
+    "chunk" the action range is that of the anchored chunks the policy learns."""
     rows = episode_rows(store, episodes)
     file = store.file
-    return compute_stats(gather_rows(file["frames/action"], rows), gather_rows(file["frames/obs/state"], rows),
-                         gather_rows(file["frames/obs/wrench"], rows).reshape(-1, 6))
+    state = gather_rows(file["frames/obs/state"], rows)
+    stats = compute_stats(gather_rows(file["frames/action"], rows), state,
+                          gather_rows(file["frames/obs/wrench"], rows).reshape(-1, 6))
+    if action_frame(policy_cfg) == "chunk":
+        low, high = chunk_action_range(gather_rows(file["frames/action_abs"], rows), state,
+                                       store.episodes["length"][episodes], policy_cfg["horizon"])
+        stats.update(action_min=low.tolist(), action_max=high.tolist())
+    return stats
 
 
 @torch.no_grad()
@@ -124,7 +131,7 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     meta = prepare_meta(store_path, preset, method, tasks, wm_folder, vision_weights, out)
     store = TrainingStore(store_path)
     train_episodes, valid_episodes = episode_split(store, tasks)
-    meta["stats"] = episode_stats(store, train_episodes)
+    meta["stats"] = episode_stats(store, train_episodes, preset["policy"])
     meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes)}
     model = build_model(preset, method, meta)
     try:
