@@ -20,10 +20,9 @@ from tfs_cli.train.policy import episode_stats, train_policy
 torch.set_num_threads(1)
 
 # the fewest steps (test preset, lr 0.002, batch 32) that pass with margin: DDPM's epsilon objective fits the
-# 56-value chunk far slower than flow matching (KineDex 0.74 → 0.16 at 800 steps with chunk-frame actions, which
-# fail the 80% drop; 0.12 at 800 with step-frame ones); RDP diffuses an
+# 56-value chunk far slower than flow matching (KineDex 0.75 → 0.12 at 800 steps, 0.28 at 600); RDP diffuses an
 # 8-value latent and reaches 0.38 → 0.05 at 400
-OVERFIT = {"kinedex": 1000, "rdp": 400}
+OVERFIT = {"kinedex": 800, "rdp": 400}
 
 
 def stats_of(store) -> dict:

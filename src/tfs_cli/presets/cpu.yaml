@@ -73,7 +73,7 @@ policy:                    # the policies (models/policy.py and the baselines); 
   obs_steps: 1             # RGB frames in the observation (the current one)
   state_history: 2         # K, proprio states in the history (current and previous)
   horizon: 16              # L, actions per predicted chunk (533 ms)
-  action_frame: chunk      # chunk actions relative to the TCP at re-planning (chunk) or at their own frame (step)
+  action_frame: step       # chunk actions relative to the TCP at their own frame (step) or at re-planning (chunk)
   execute: 8               # n, actions executed before re-planning
   width: 128               # d, common width of the tactile, vision and fused features
   heads: 4                 # cross-attention heads
