@@ -14,8 +14,8 @@ from tfs_cli.policies.runtime import ChunkRuntime
 
 
 class RDPRuntime(ChunkRuntime):
-    """`chunk` (B, L, 7) holds the executed actions (in the model's action frame) up to the current step and the plan decoded with
-    the re-planning frame's feedback held after it."""
+    """`chunk` (B, L, 7) holds, in the model's action frame, the executed actions up to the current
+    step and the plan decoded with the re-planning frame's feedback held after it."""
 
     def __init__(self, model: RDP, execute: int, wm=None, vision=None, device: str = "cpu"):
         super().__init__(model, execute, wm, vision, device)
