@@ -12,18 +12,12 @@ Reference: the base seats when its axis is within 1.5 mm of the socket's (radius
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from tfs_cli.bench import rollout  # noqa: E402
-from tfs_cli.config import load_preset  # noqa: E402
-from tfs_cli.policies.runtime import load_policy  # noqa: E402
-from tfs_cli.sim.tasks.locking import wrap  # noqa: E402
-from tfs_cli.sim.tasks.spec import load_task_spec  # noqa: E402
+from probe_rollout import probe_rollout
+from tfs_cli.sim.tasks.locking import wrap
 
 
 def main() -> None:
@@ -32,12 +26,9 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=6)
     parser.add_argument("--preset", default="cpu")
     args = parser.parse_args()
-    cfg = load_preset(args.preset)
     lowest: dict[int, tuple[float, float, float]] = {}      # seed -> (pin height, offset, yaw error)
-    step = rollout._Row.step
 
-    def probed_step(row, action, policy_done):
-        ended = step(row, action, policy_done)
+    def measure(row):
         task, data = row.task, row.task.cell.data
         origin, _ = task.socket_pose()
         height = min(data.geom_xpos[p][2] for p in task.pins) - origin[2] - 0.004
@@ -45,16 +36,10 @@ def main() -> None:
             twist, _ = task.pin_state()
             offset = float(np.hypot(*(data.xpos[task.bulb_body][:2] - origin[:2])))
             lowest[row.outcome.seed] = (height, offset, float(np.degrees(wrap(2 * twist) / 2)))
-        return ended
 
-    rollout._Row.step = probed_step
-    outcomes = []
-    base = cfg["bench"]["seed_base"]
-    rollout.run_trials(load_policy(args.policy), load_task_spec("locking"), cfg["sim"],
-                       [(k, base + k) for k in range(args.trials)], outcomes.append,
-                       cameras=rollout.CameraPool(cfg["sim"]["camera"]["width"], cfg["sim"]["camera"]["height"]))
+    outcomes = probe_rollout(args.policy, "locking", args.trials, args.preset, measure)
     print(f"{'seed':>7}{'score':>7}{'lowest pin (mm)':>17}{'axis offset (mm)':>18}{'yaw error (deg)':>17}")
-    for out in sorted(outcomes, key=lambda o: o.seed):
+    for out in outcomes:
         height, offset, yaw = lowest[out.seed]
         print(f"{out.seed:>7}{out.score:>7.2f}{1000 * height:>17.1f}{1000 * offset:>18.1f}{yaw:>+17.1f}")
 

@@ -37,6 +37,7 @@ start:
 scoring:
   success_score: 1.0
 expert:
+  approach_speed: 0.05              # m/s of the commanded TCP on the way above the hole estimate
   perception_error: 0.003           # m, radius of the random error of its hole estimate
   touch_force: 0.3                  # N (the wire bends: the force builds up slowly)
   press_force: 1.0                  # N held while searching

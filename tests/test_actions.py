@@ -1,6 +1,7 @@
-"""The action conventions: the vectorised conversions agree with the controller's scalar ones, and
-a chunk anchored at re-planning executes as fixed targets in the world."""
+"""The action conventions: the vectorised conversions agree with MuJoCo's own rotation routines
+and invert each other, and a chunk anchored at re-planning executes as fixed targets in the world."""
 
+import mujoco
 import numpy as np
 import torch
 
@@ -12,10 +13,10 @@ from tfs_cli.sim.actions import (
     command_from_action,
     relative_actions,
     rotation_from_6d,
-    rotation_matrix,
-    rotation_vector,
     tcp_pose,
 )
+from tfs_cli.sim.controller import rotation_error
+from tfs_cli.sim.spatial import rotation_matrix, rotation_vector
 
 
 def _states(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -23,16 +24,25 @@ def _states(rng: np.random.Generator, n: int) -> np.ndarray:
     return np.concatenate([rng.uniform(-0.5, 0.5, (n, 3)), rot[..., 0], rot[..., 1], np.zeros((n, 8))], 1)
 
 
-def test_vectorised_conversions_equal_the_scalar_ones():
+def _mujoco_rotation(vec: np.ndarray) -> np.ndarray:
+    quat, mat = np.empty(4), np.empty(9)
+    mujoco.mju_axisAngle2Quat(quat, vec / max(np.linalg.norm(vec), 1e-12), float(np.linalg.norm(vec)))
+    mujoco.mju_quat2Mat(mat, quat)
+    return mat.reshape(3, 3)
+
+
+def test_conversions_agree_with_mujoco_and_invert_each_other():
     rng = np.random.default_rng(0)
     states = _states(rng, 20)
     actions = np.concatenate([rng.normal(0, 0.01, (20, 3)), rng.uniform(-0.5, 0.5, (20, 3)),
                               rng.uniform(0, 0.08, (20, 1))], 1)
     pos, rot, width = absolute_targets(actions, *tcp_pose(states))
     for k in range(20):
+        tcp_pos, tcp_rot = tcp_pose(states[k])
+        np.testing.assert_allclose(rot[k], _mujoco_rotation(actions[k, 3:6]) @ tcp_rot, atol=1e-12)
+        np.testing.assert_allclose(rotation_error(tcp_rot, rot[k]), actions[k, 3:6], atol=1e-9)
         p, r, w = command_from_action(actions[k], states[k])
         np.testing.assert_allclose(pos[k], p, atol=1e-12)
-        np.testing.assert_allclose(rot[k], r, atol=1e-12)
         np.testing.assert_allclose(action_from_command(p, r, w, states[k]), actions[k], atol=1e-6)
     np.testing.assert_allclose(relative_actions(pos, rot, width, *tcp_pose(states)), actions, atol=1e-6)
     np.testing.assert_allclose(rotation_from_6d(states[:, 3:9])[3], tcp_pose(states[3])[1], atol=1e-12)

@@ -11,12 +11,9 @@ and `absolute_targets` convert between targets and actions for any reference, ve
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
-from tfs_cli.sim.controller import rotation_error
-
-SMALL_ANGLE = 1e-6      # rad, below which the exponential and log maps use their series
+from tfs_cli.sim.spatial import rotation_matrix, rotation_vector
 
 
 def tcp_pose(state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -32,35 +29,6 @@ def rotation_from_6d(six: np.ndarray) -> np.ndarray:
     b = six[..., 3:] - a * np.sum(a * six[..., 3:], axis=-1, keepdims=True)
     b = b / np.linalg.norm(b, axis=-1, keepdims=True)
     return np.stack([a, b, np.cross(a, b)], axis=-1)
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    zero = np.zeros_like(v[..., 0])
-    x, y, z = v[..., 0], v[..., 1], v[..., 2]
-    return np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
-
-
-def rotation_matrix(vec: np.ndarray) -> np.ndarray:
-    """(..., 3) rotation vectors (rad) → (..., 3, 3) rotations (Rodrigues' formula)."""
-    vec = np.asarray(vec, float)
-    angle = np.linalg.norm(vec, axis=-1)[..., None, None]
-    small = angle < SMALL_ANGLE
-    safe = np.where(small, 1.0, angle)
-    sin_term = np.where(small, 1.0 - angle ** 2 / 6, np.sin(safe) / safe)
-    cos_term = np.where(small, 0.5 - angle ** 2 / 24, (1.0 - np.cos(safe)) / safe ** 2)
-    skew = _skew(vec)
-    return np.eye(3) + sin_term * skew + cos_term * (skew @ skew)
-
-
-def rotation_vector(rot: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotations → (..., 3) rotation vectors (rad), for angles below π."""
-    rot = np.asarray(rot, float)
-    axis_sin = 0.5 * np.stack([rot[..., 2, 1] - rot[..., 1, 2], rot[..., 0, 2] - rot[..., 2, 0],
-                               rot[..., 1, 0] - rot[..., 0, 1]], -1)          # sin θ · axis
-    sin = np.linalg.norm(axis_sin, axis=-1, keepdims=True)
-    cos = 0.5 * (np.trace(rot, axis1=-2, axis2=-1)[..., None] - 1.0)
-    angle = np.arctan2(sin, cos)
-    return axis_sin * np.where(sin < SMALL_ANGLE, 1.0, angle / np.maximum(sin, SMALL_ANGLE))
 
 
 def relative_actions(target_pos: np.ndarray, target_rot: np.ndarray, width: np.ndarray, ref_pos: np.ndarray,
@@ -80,19 +48,13 @@ def absolute_targets(actions: np.ndarray, ref_pos: np.ndarray, ref_rot: np.ndarr
 
 def action_from_command(pos: np.ndarray, rot: np.ndarray, width: float, state: np.ndarray) -> np.ndarray:
     """(7,) delta position (m), rotation vector (rad, world frame) from the TCP to the target, width (m)."""
-    tcp_pos, tcp_rot = tcp_pose(state)
-    return np.r_[pos - tcp_pos, rotation_error(tcp_rot, rot), width].astype(np.float32)
+    return relative_actions(pos, rot, width, *tcp_pose(state))
 
 
 def command_from_action(action: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Inverse of `action_from_command` at the measured state: (target pos, target rot, width)."""
-    tcp_pos, tcp_rot = tcp_pose(state)
-    quat = np.empty(4)
-    mujoco.mju_axisAngle2Quat(quat, action[3:6] / max(np.linalg.norm(action[3:6]), 1e-12),
-                              float(np.linalg.norm(action[3:6])))
-    delta = np.empty(9)
-    mujoco.mju_quat2Mat(delta, quat)
-    return tcp_pos + np.asarray(action[:3], float), delta.reshape(3, 3) @ tcp_rot, float(action[6])
+    pos, rot, width = absolute_targets(action, *tcp_pose(state))
+    return pos, rot, float(width)
 
 
 def command_from_absolute(action_abs: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

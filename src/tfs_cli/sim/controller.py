@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 from tfs_cli.sim.cell import Cell
+from tfs_cli.sim.spatial import rotation_matrix
 
 
 def rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -32,19 +33,10 @@ def rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
 
 
 def interpolate_rotation(start: np.ndarray, end: np.ndarray, fractions: np.ndarray) -> np.ndarray:
-    """Rotations (n, 3, 3) along the geodesic from `start` to `end` (3, 3) at `fractions` (n,) in [0, 1].
-
-    Rodrigues' formula about the body-frame axis of start⁻¹·end, vectorised over the fractions.
-    """
+    """Rotations (n, 3, 3) along the geodesic from `start` to `end` (3, 3) at `fractions` (n,) in [0, 1]:
+    `start` turned by the fractions of start⁻¹·end's rotation vector (body frame)."""
     delta = start.T @ rotation_error(start, end)
-    angle = float(np.linalg.norm(delta))
-    if angle < 1e-12:
-        return np.broadcast_to(start, (len(fractions), 3, 3)).copy()
-    x, y, z = delta / angle
-    skew = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    theta = np.asarray(fractions, dtype=float)[:, None, None] * angle
-    step = np.eye(3) + np.sin(theta) * skew + (1.0 - np.cos(theta)) * (skew @ skew)
-    return start @ step
+    return start @ rotation_matrix(np.asarray(fractions, dtype=float)[:, None] * delta)
 
 
 class ImpedanceController:

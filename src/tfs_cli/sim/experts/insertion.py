@@ -1,16 +1,18 @@
 """Scripted demonstrator for Wire Insertion.
 
 Its estimate of the hole is the true (delayed) position plus a random error of up to
-`perception_error`, so it finds the hole by touch (`HoleSearch`): descend until the wire
-pushes back, spiral around the estimate under light force until it sees the tip drop below
-the rim (privileged), push to full depth, hold.
+`perception_error`, so it finds the hole by touch (`HoleSearch`): approach 1 cm above the
+estimate at `approach_speed` and hold there one second, descend until the wire pushes back,
+spiral around the estimate under light force until it sees the tip drop below the rim
+(privileged), push to full depth, hold.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from tfs_cli.sim.experts.common import DelayedView, HoleSearch, TaredForce
+from tfs_cli.sim.actions import tcp_pose
+from tfs_cli.sim.experts.common import Approach, DelayedView, HoleSearch, TaredForce
 from tfs_cli.sim.loop import Frame
 from tfs_cli.sim.tasks.insertion import Insertion
 
@@ -26,6 +28,7 @@ class InsertionExpert:
         self.error = self.cfg["perception_error"] * np.sqrt(task.rng.random()) * np.array([np.cos(angle), np.sin(angle)])
         self.search = HoleSearch(self.cfg, self.dt, height=0.01)
         self.phase, self.timer = "approach", 0
+        self.approach: Approach | None = None
         self.done = False
 
     def act(self, frame: Frame) -> tuple[np.ndarray, np.ndarray, float]:
@@ -33,9 +36,17 @@ class InsertionExpert:
         rim = self.view.step()
         force = self.force(frame)
         self.timer += 1
-        if self.phase == "approach" and self.timer > 30:
-            self.phase = "search"
-        elif self.phase == "search":
+        if self.phase == "approach":
+            goal, rot = task.tool_pose(rim[:2] + self.error, self.search.height)
+            if self.approach is None:
+                self.approach = Approach(tcp_pose(frame.state)[0], self.cfg["approach_speed"], self.dt)
+            target = self.approach.step(goal)
+            if not self.approach.reached(goal):
+                self.timer = 0
+            elif self.timer > 30:
+                self.phase = "search"
+            return target, rot, 0.0
+        if self.phase == "search":
             in_hole = task.tip()[2] < task.rim()[2] - 0.002      # the demonstrator sees the tip drop in
             self.search.step(force, in_hole, task.inserted, -task.params["socket"]["insertion_depth"] - 0.012)
             if self.search.phase == "finished":

@@ -1,0 +1,39 @@
+"""Shared by the task probes: run `tfs bench`'s rollout of a checkpoint on the preset's
+evaluation seeds and call `measure(row)` after every simulated frame of every trial, where the
+row's `task` gives the simulator's privileged state."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from tfs_cli.bench import rollout  # noqa: E402
+from tfs_cli.bench.records import Outcome  # noqa: E402
+from tfs_cli.config import load_preset  # noqa: E402
+from tfs_cli.policies.runtime import load_policy  # noqa: E402
+from tfs_cli.sim.tasks.spec import load_task_spec  # noqa: E402
+
+
+def probe_rollout(policy: Path, setting: str, trials: int, preset: str, measure: Callable) -> list[Outcome]:
+    """The outcomes of `trials` bench trials (seeds seed_base + k), sorted by seed."""
+    cfg = load_preset(preset)
+    step = rollout._Row.step
+
+    def probed_step(row, action, policy_done):
+        ended = step(row, action, policy_done)
+        measure(row)
+        return ended
+
+    rollout._Row.step = probed_step
+    outcomes: list[Outcome] = []
+    base = cfg["bench"]["seed_base"]
+    try:
+        rollout.run_trials(load_policy(policy), load_task_spec(setting), cfg["sim"],
+                           [(k, base + k) for k in range(trials)], outcomes.append,
+                           cameras=rollout.CameraPool(cfg["sim"]["camera"]["width"], cfg["sim"]["camera"]["height"]))
+    finally:
+        rollout._Row.step = step
+    return sorted(outcomes, key=lambda o: o.seed)
