@@ -5,7 +5,9 @@ report. A stage whose outputs are complete is skipped, an unfinished one resumes
 interrupted pipeline continues where it stopped.
 
 Sizes come from the preset's `pipeline` section (episodes, methods, settings); the time
-estimates from its `estimate` rates, measured on a 2-core machine.
+estimates from its `estimate` rates, measured on a 2-core machine. Every stage that runs
+appends its wall time to `STAGE_TIMES`, so the measured duration of a pipeline that took
+several invocations is the sum over them.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from tfs_cli.bench.plan import plan_cells
 
 WM_RUNS = {"wrench": "default", "none": "none", "state": "state", "rgb": "rgb"}
 RESULTS = Path("results/pipeline")
+STAGE_TIMES = Path("runs/pipeline_stage_times.jsonl")     # one line per stage run: name, status, wall_s
 
 
 @dataclass
@@ -51,6 +54,25 @@ def _trials_recorded(folder: Path) -> int:
 
 def _train_args(folder: Path, steps: int) -> list[str]:
     return ["--resume"] if (folder / "state.pt").exists() and not _run_complete(folder, steps) else []
+
+
+def record_stage_time(name: str, status: str, seconds: float, path: Path = STAGE_TIMES) -> None:
+    """Append one stage run (status `ran`, `failed` or `interrupted`, wall seconds) to the log."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("a") as log:
+        log.write(json.dumps({"stage": name, "status": status, "wall_s": round(seconds, 3)}) + "\n")
+        log.flush()
+
+
+def measured_times(path: Path = STAGE_TIMES) -> dict[str, float]:
+    """Wall seconds per stage, summed over every run of it logged in this working folder."""
+    totals: dict[str, float] = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            if line.strip():
+                entry = json.loads(line)
+                totals[entry["stage"]] = totals.get(entry["stage"], 0.0) + float(entry["wall_s"])
+    return totals
 
 
 def plan_stages(preset_name: str, cfg: dict) -> list[Stage]:

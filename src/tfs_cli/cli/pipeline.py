@@ -28,7 +28,7 @@ def pipeline(
 ) -> None:
     """Run the whole chain in a working folder, skipping every stage whose outputs are complete."""
     from tfs_cli.cli.app import app
-    from tfs_cli.pipeline import plan_stages
+    from tfs_cli.pipeline import measured_times, plan_stages, record_stage_time
 
     cfg = load_preset(preset)
     out.mkdir(parents=True, exist_ok=True)
@@ -53,17 +53,27 @@ def pipeline(
             continue
         stage = plan_stages(preset_arg, cfg)[index]          # earlier stages may have completed this one's inputs
         console.rule(f"[bold]{stage.name}[/]  tfs {' '.join(stage.argv)}")
-        start = time.perf_counter()
+        start, status = time.perf_counter(), "interrupted"
         try:
             app(args=stage.argv, prog_name="tfs", standalone_mode=False)
+            status = "ran"
         except TfsError as exc:
+            status = "failed"
             raise TfsError(f"stage '{stage.name}' failed: {exc} — fix it and rerun `tfs pipeline --preset {preset}` "
                            "to continue") from None
+        finally:
+            record_stage_time(stage.name, status, time.perf_counter() - start)
         summary.append((stage.name, "ran", time.perf_counter() - start))
+    measured = measured_times()
     result = Table(title=f"pipeline finished in {_duration(time.perf_counter() - started)}")
-    for column in ("stage", "status", "wall"):
+    for column in ("stage", "status", "wall", "measured over every run"):
         result.add_column(column)
     for name, status, seconds in summary:
-        result.add_row(name, status, _duration(seconds) if seconds else "–")
+        result.add_row(name, status, _duration(seconds) if seconds else "–",
+                       _duration(measured[name]) if name in measured else "–")
     console.print(result)
+    console.print(f"measured duration of the whole pipeline in this folder, summed over its runs: "
+                  f"{_duration(sum(measured.get(s.name, 0.0) for s in stages))}"
+                  + ("" if all(s.name in measured for s in stages) else
+                     f" ({sum(s.name not in measured for s in stages)} stages were complete before any logged run)"))
     console.print(f"tables: {Path.cwd() / 'results/pipeline/report.md'}")
