@@ -5,7 +5,7 @@ fixture and lowers the tube's end beside it on the side the end leans away from,
 grip (a wider width command: the gripper's position servo then squeezes about `adjust_grip`),
 and pushes the end against the fixture so the tube turns between the pads; when the tube is upright it closes the grip again
 and holds still. Stage 2: it lifts, carries the tube's end over the rack's hole (seen with a
-reaction delay) turned to the hole's yaw, finds the hole by touch (`HoleSearch`), pushes in,
+reaction delay) at `approach_speed`, turned to the hole's yaw, finds the hole by touch (`HoleSearch`), pushes in,
 lets go, lifts away.
 """
 
@@ -84,11 +84,12 @@ class AdjustmentExpert:
             self.target = self.target + np.array([0, 0, 0.1 * self.dt])
             if self.timer > 30:
                 self.phase, self.timer = "to_rack", 0
+                self.approach = Approach(self.target, cfg["approach_speed"], self.dt)
         elif self.phase == "to_rack":
             over = rack[0] + np.array([0, 0, 0.02])
             self.yaw += float(np.clip(self._rack_yaw(rack) - self.yaw, -0.03, 0.03))
             goal, rot = task.tcp_for_end(over, self.yaw)
-            self.target = self.target + np.clip(goal - self.target, -0.004, 0.004)
+            self.target = self.approach.step(goal)
             if self.timer > 60 and np.linalg.norm(goal - self.target) < 0.001 and abs(self._rack_yaw(rack) - self.yaw) < 0.01:
                 self.phase, self.timer = "insert", 0
                 self.search = HoleSearch(cfg, self.dt, height=0.02, clip=(-0.004, 0.004))
