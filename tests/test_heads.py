@@ -6,6 +6,7 @@ import pytest
 import torch
 from torch import nn
 
+from tfs_cli.errors import TfsError
 from tfs_cli.models.diffusion import Diffusion
 from tfs_cli.models.flow import BETA_CUTOFF, FlowMatching
 from tfs_cli.models.unet import ConditionalResidualBlock, ConditionalUnet1D, SinusoidalEmbedding
@@ -192,3 +193,20 @@ def test_diffusion_loss_falls_and_samples_rows_independently():
     for b in range(3):
         torch.testing.assert_close(together[b: b + 1], head.sample(net, cond[b: b + 1], (8, 1), noise=noise[b: b + 1]),
                                    rtol=0, atol=1e-6)
+
+
+def test_sample_prediction_recovers_the_chunk_from_an_oracle_and_learns():
+    head = Diffusion(inference_steps=8, prediction="sample")
+    x0 = torch.rand(4, 16, 7, generator=torch.Generator().manual_seed(0)) * 1.8 - 0.9
+    sampled = head.sample(lambda x, t, cond: x0, torch.zeros(4, 1), (16, 7), torch.Generator().manual_seed(1))
+    torch.testing.assert_close(sampled, x0, rtol=0, atol=1e-4)
+    torch.manual_seed(0)
+    net = ChunkMLP(8, 1, 2)
+    losses = train(head, net, 150)
+    assert sum(losses[-10:]) < 0.5 * sum(losses[:10])
+
+
+def test_a_bad_prediction_type_is_one_clear_error():
+    with pytest.raises(TfsError, match="baselines.dp.prediction must be one of epsilon, sample"):
+        Diffusion.from_config({"train_steps": 100, "inference_steps": 8, "prediction": "velocity"}, "dp")
+    assert Diffusion.from_config({"train_steps": 100, "inference_steps": 8}, "dp").prediction == "epsilon"

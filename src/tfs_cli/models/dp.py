@@ -39,7 +39,7 @@ class DiffusionPolicy(ChunkPolicy):
         self.encoder = mlp([width, cfg["cond_dim"], cfg["cond_dim"]])
         unet = cfg["unet"]
         self.net = ConditionalUnet1D(ACTION_DIM, cfg["cond_dim"], unet["down_dims"], unet["kernel"], unet["step_embed"])
-        self.head = Diffusion(dp["train_steps"], dp["inference_steps"])
+        self.head = Diffusion.from_config(dp, "dp")
         self.spec = InputSpec(state=state, actions=cfg["horizon"], action_frame=action_frame(cfg),
                               rgb=frames if self.vision is not None else 0, vision=vision_key,
                               vision_frames=frames if vision_key else 0)

@@ -75,7 +75,7 @@ class KineDex(ChunkPolicy):
         self.observe = ObservationEncoder(cfg, len(stats["state_mean"]), tactile, vision_key, vision_dim, vision_weights)
         unet = cfg["unet"]
         self.net = ConditionalUnet1D(ACTION_DIM, cond, unet["down_dims"], unet["kernel"], unet["step_embed"])
-        self.head = Diffusion(base["train_steps"], base["inference_steps"])
+        self.head = Diffusion.from_config(base, "kinedex")
         self.force_head = mlp([cond, cfg["width"], horizon])
         self.force_weight = base["force_weight"]
         self.force_control = {k: base[k] for k in ("force_gain", "force_limit", "stiffness")}

@@ -119,7 +119,7 @@ class RDP(ChunkPolicy):
         if self.latent_shape[0] % self.net.factor:
             raise ValueError(f"the latent's {self.latent_shape[0]} steps (policy.horizon / baselines.rdp.downsample) "
                              f"must be divisible by {self.net.factor}, the U-Net's downsampling")
-        self.head = Diffusion(base["train_steps"], base["inference_steps"])
+        self.head = Diffusion.from_config(base, "rdp")
         streams = ({"wrench": 1, "future_wrench": horizon - 1} if self.pca is None else {"tactile": 1})
         self.spec = InputSpec(**{**self.observe.spec_fields, **streams}, actions=horizon,
                               action_frame=action_frame(cfg))

@@ -102,7 +102,8 @@ bench:                     # `tfs bench` (bench/); docs/benchmark.md
   device: cpu              # torch device the policies run on (cpu, cuda, mps)
 baselines:                 # the five baselines (docs/methods.md); their encoders and heads use policy.* sizes
   dp:                      # Diffusion Policy and DP+Tactile+Force (models/dp.py); FoAR uses the same head
-    train_steps: 100       # DDPM noise levels in training (squared-cosine betas, epsilon prediction)
+    train_steps: 100       # DDPM noise levels in training (squared-cosine betas)
+    prediction: epsilon    # what the network predicts: epsilon (the noise; Diffusion Policy's default) or sample (the clean chunk)
     inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
     tactile_channels: 8    # dp_tf tactile encoder: channels of the first CNN stage (doubling per level)
     tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
@@ -115,7 +116,8 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
     bce_weight: 0.1        # weight of the contact BCE added to the diffusion loss
     shift: 0.003           # m, move of the position delta along the motion when contact is predicted, not felt
   kinedex:                 # KineDex (models/kinedex.py, policies/kinedex.py): DP head + contact-force head + force loop
-    train_steps: 100       # DDPM noise levels in training (squared-cosine betas, epsilon prediction)
+    train_steps: 100       # DDPM noise levels in training (squared-cosine betas)
+    prediction: epsilon    # epsilon or sample, as baselines.dp.prediction
     inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
     tactile_channels: 8    # tactile encoder on the current frame: channels of the first CNN stage (doubling per level)
     tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
@@ -125,7 +127,8 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
     force_limit: 0.01      # m, clamp of the offset along the tool axis (≈ 6 N at K, the wiping force)
     stiffness: 600.0       # N/m, K: must equal sim.controller.stiffness_pos
   rdp:                     # Reactive Diffusion Policy (models/rdp.py, policies/rdp.py): tokenizer + latent DP
-    train_steps: 100       # DDPM noise levels of the latent diffusion (squared-cosine betas, epsilon prediction)
+    train_steps: 100       # DDPM noise levels of the latent diffusion (squared-cosine betas)
+    prediction: epsilon    # epsilon or sample, as baselines.dp.prediction
     inference_steps: 10    # DDIM denoising steps per latent at run time, eta 0
     feedback: wrench       # fast feedback of the decoder: wrench (6-D, normalised frame mean) or tactile (PCA)
     pca_dims: 15           # tactile PCA components (with feedback tactile)
