@@ -1,6 +1,8 @@
 """Shared by the task probes: run `tfs bench`'s rollout of a checkpoint on the preset's
-evaluation seeds and call `measure(row)` after every simulated frame of every trial, where the
-row's `task` gives the simulator's privileged state."""
+evaluation seeds, in the bench's blocks of `bench.batch` trials (a policy's floats shift with
+the batch size, so other blocks can end a contact-rich trial differently), and call
+`measure(row)` after every simulated frame of every trial, where the row's `task` gives the
+simulator's privileged state. The outcomes are then the bench's records."""
 
 from __future__ import annotations
 
@@ -9,6 +11,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+import torch  # noqa: E402
 
 from tfs_cli.bench import rollout  # noqa: E402
 from tfs_cli.bench.records import Outcome  # noqa: E402
@@ -20,6 +24,7 @@ from tfs_cli.sim.tasks.spec import load_task_spec  # noqa: E402
 def probe_rollout(policy: Path, setting: str, trials: int, preset: str, measure: Callable) -> list[Outcome]:
     """The outcomes of `trials` bench trials (seeds seed_base + k), sorted by seed."""
     cfg = load_preset(preset)
+    torch.set_num_threads(1)                     # as a bench worker: thread counts change float reductions too
     step = rollout._Row.step
 
     def probed_step(row, action, policy_done):
@@ -29,11 +34,13 @@ def probe_rollout(policy: Path, setting: str, trials: int, preset: str, measure:
 
     rollout._Row.step = probed_step
     outcomes: list[Outcome] = []
-    base = cfg["bench"]["seed_base"]
+    base, block = cfg["bench"]["seed_base"], cfg["bench"]["batch"]
+    loaded, spec = load_policy(policy), load_task_spec(setting)
+    cameras = rollout.CameraPool(cfg["sim"]["camera"]["width"], cfg["sim"]["camera"]["height"])
     try:
-        rollout.run_trials(load_policy(policy), load_task_spec(setting), cfg["sim"],
-                           [(k, base + k) for k in range(trials)], outcomes.append,
-                           cameras=rollout.CameraPool(cfg["sim"]["camera"]["width"], cfg["sim"]["camera"]["height"]))
+        for first in range(0, trials, block):
+            rollout.run_trials(loaded, spec, cfg["sim"], [(k, base + k) for k in range(first, min(first + block, trials))],
+                               outcomes.append, cameras=cameras)
     finally:
         rollout._Row.step = step
     return sorted(outcomes, key=lambda o: o.seed)
