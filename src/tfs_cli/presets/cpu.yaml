@@ -103,7 +103,8 @@ bench:                     # `tfs bench` (bench/); docs/benchmark.md
 baselines:                 # the five baselines (docs/methods.md); their encoders and heads use policy.* sizes
   dp:                      # Diffusion Policy and DP+Tactile+Force (models/dp.py); FoAR uses the same head
     train_steps: 100       # DDPM noise levels in training (squared-cosine betas)
-    prediction: epsilon    # what the network predicts: epsilon (the noise; Diffusion Policy's default) or sample (the clean chunk)
+    prediction: sample     # what the network predicts: sample (the clean chunk) or epsilon (the noise, Diffusion Policy's
+                           # default, whose encoders collapsed at this budget: docs/results.md#the-baselines-diffusion-target)
     inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
     tactile_channels: 8    # dp_tf tactile encoder: channels of the first CNN stage (doubling per level)
     tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
