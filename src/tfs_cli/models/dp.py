@@ -6,7 +6,8 @@ normalised K-state proprio history. DP+Tactile+Force adds the current tactile fi
 tactile tokenizer and the last H frames of 120 Hz wrench through a causal wrench encoder. The
 concatenated features go through the same two-layer condition encoder as TacForeSight's (to
 cond_dim, so every method's U-Net has the same size); the FiLM temporal U-Net predicts the DDPM
-noise and DDIM samples the chunk (`baselines.dp` in the preset: steps and encoder sizes).
+noise or the clean chunk (`baselines.dp.prediction`) and DDIM samples the chunk (`baselines.dp`
+in the preset: steps, target and encoder sizes).
 """
 
 from __future__ import annotations
