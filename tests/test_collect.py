@@ -10,7 +10,7 @@ import time
 import h5py
 
 from tests.helpers import run
-from tfs_cli.data.episode import read_episode
+from tfs_cli.data.episode import SCHEMA_VERSION, read_episode
 
 ARGS = ["collect", "--task", "swiping", "--preset", "test", "--no-rgb", "--workers", "1"]
 
@@ -41,7 +41,7 @@ def test_collect_writes_episodes_and_a_matching_manifest(tmp_path, capsys):
     assert tfs(*ARGS, "--episodes", "2", "--out", str(out), "--seed", "10") == 0
     manifest = json.loads((out / "dataset.json").read_text())
     assert manifest["counts"]["episodes"] == 2 and manifest["counts"]["success_rate"] == 1.0
-    assert manifest["task"] == "swiping" and manifest["schema_version"] == 1 and manifest["rgb"] is False
+    assert manifest["task"] == "swiping" and manifest["schema_version"] == SCHEMA_VERSION and manifest["rgb"] is False
     assert listed(out) == on_disk(out) == {"episode_000010.h5", "episode_000011.h5"}
     episode = read_episode(out / "episodes" / "episode_000010.h5")
     assert episode.attrs["seed"] == 10 and episode.attrs["success"] and "obs/rgb" not in episode.arrays

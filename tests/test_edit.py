@@ -18,7 +18,7 @@ def test_merge_split_drop(tmp_path, capsys):
     a, b = collect(tmp_path, capsys, "a", 2), collect(tmp_path, capsys, "b", 2, seed=0)
     merged = tmp_path / "m"
     assert run(capsys, "dataset", "merge", str(a), str(b), "--out", str(merged))[0] == 0
-    files, problems = validate_path(merged)
+    files, problems, _ = validate_path(merged)
     assert len(files) == 4 and problems == []
     assert run(capsys, "dataset", "split", str(merged), "--valid-ratio", "0.5", "--seed", "1")[0] == 0
     splits = json.loads((merged / "dataset.json").read_text())["task_spec"]["splits"]
@@ -27,7 +27,7 @@ def test_merge_split_drop(tmp_path, capsys):
     build_store([merged], store)
     assert len(TrainingStore(store).split("valid")) == 2               # the recorded split is used
     assert run(capsys, "dataset", "drop", str(merged), "--index", "0,3")[0] == 0
-    files, problems = validate_path(merged)
+    files, problems, _ = validate_path(merged)
     assert len(files) == 2 and problems == []
     assert run(capsys, "dataset", "drop", str(merged), "--index", "9")[0] == 2
     assert run(capsys, "dataset", "merge", str(a), "--out", str(merged))[0] == 2      # exists: refused

@@ -7,7 +7,7 @@ import h5py
 import numpy as np
 
 from tests.helpers import run
-from tfs_cli.data.episode import read_episode
+from tfs_cli.data.episode import SCHEMA_VERSION, read_episode
 from tfs_cli.data.validate import validate_path
 
 MAPPING = Path(__file__).parents[1] / "examples" / "real_xarm_mapping.yaml"
@@ -47,8 +47,8 @@ def test_import_resamples_validates_and_resumes(tmp_path, capsys):
     out = tmp_path / "real"
     code, out_text, err = run(capsys, "convert", str(raw), "--from", "hdf5", "--map", str(MAPPING), "--out", str(out))
     assert code == 0, err
-    files, problems = validate_path(out)
-    assert len(files) == 2 and problems == []
+    files, problems, schemas = validate_path(out)
+    assert len(files) == 2 and problems == [] and schemas == {SCHEMA_VERSION: 2}
     episode = read_episode(files[0])
     arrays = episode.arrays
     frames = episode.frames
@@ -64,6 +64,7 @@ def test_import_resamples_validates_and_resumes(tmp_path, capsys):
     np.testing.assert_allclose(np.round(arrays["obs/tactile"][:, 0, 0, 0, 0] / 0.1), arrays["obs/tactile"][:, 0, 0, 0, 0] / 0.1,
                                atol=0.02)
     assert episode.names["obs/state"][0] == "ee_pos_x" and episode.attrs["task"] == "real_wiping"
+    assert episode.attrs["estimate_error"] == {}                    # no scripted demonstrator
     # resume: a third take arrives; the first two are not imported again
     foreign_file(raw / "take_2.hdf5", 1_700_000_200_000_000_000)
     before = files[0].stat().st_mtime_ns

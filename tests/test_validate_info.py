@@ -71,7 +71,7 @@ def test_twenty_damaged_files_are_each_reported_never_raised(tmp_path, capsys):
     rng = np.random.default_rng(0)
     for i, kind in enumerate(KINDS):
         damage(make_file(folder / f"ep_{i:02d}.h5"), kind, rng)
-    files, problems = validate_path(folder)
+    files, problems, _ = validate_path(folder)
     assert len(files) == 20
     reported = {p.file for p in problems}
     missed = [f.name for f in files if str(f) not in reported]
@@ -87,7 +87,7 @@ def test_manifest_mismatch_is_reported(tmp_path):
     make_file(folder / "episodes" / "episode_000000.h5")
     (folder / "dataset.json").write_text(json.dumps({"episodes": [{"file": "episodes/episode_000001.h5"}],
                                                      "counts": {"episodes": 1}}))
-    _, problems = validate_path(folder)
+    _, problems, _ = validate_path(folder)
     messages = " ".join(p.message for p in problems)
     assert "not on disk" in messages and "does not list episodes/episode_000000.h5" in messages
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from tfs_cli.data.episode import write_episode
 from tfs_cli.data.manifest import EPISODES, MANIFEST, EpisodeEntry, Manifest, episode_name, reconcile
+from tfs_cli.data.schema import check_appendable
 from tfs_cli.errors import TfsError
 
 MAX_ATTEMPTS_PER_EPISODE = 3      # give up when successes are this rare
@@ -39,12 +40,13 @@ class CollectPlan:
 
 
 def open_dataset(plan: CollectPlan) -> Manifest:
-    """The manifest to continue (with --resume) or a new one; refuses to mix datasets."""
+    """The manifest to continue (with --resume) or a new one; refuses to mix datasets or schemas."""
     folder = plan.out
     if (folder / MANIFEST).exists():
         if not plan.resume:
             raise TfsError(f"{folder} already holds a dataset: add --resume to continue it, or choose another --out")
         manifest = Manifest.load(folder)
+        check_appendable(folder, manifest.schema_version, "collect into a new folder (another --out)")
         if manifest.task != plan.spec["name"] or manifest.preset != plan.preset or manifest.rgb != plan.rgb:
             raise TfsError(f"{folder} holds {manifest.task!r} (preset {manifest.preset}, rgb {manifest.rgb}): "
                            "resume it with the same --task, --preset and rgb setting, or choose another --out")

@@ -24,19 +24,21 @@ def validate(
     path: Path = typer.Argument(..., help="A dataset folder, a folder of episodes, or one episode file."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
-    """Check episodes against schema v1 (and the manifest); exit 0 only when clean."""
+    """Check episodes against their schema (and the manifest); exit 0 only when clean."""
+    from tfs_cli.data.schema import schemas_text
     from tfs_cli.data.validate import as_json as to_json
     from tfs_cli.data.validate import validate_path
 
-    files, problems = validate_path(_existing(path))
+    files, problems, schemas = validate_path(_existing(path))
     if as_json:
-        print(to_json(files, problems))
+        print(to_json(files, problems, schemas))
     else:
         console = Console()
+        schema = f", schema{'s' if len(schemas) > 1 else ''} {schemas_text(schemas)}" if schemas else ""
         if problems:
             bad_files = {p.file for p in problems} & {str(f) for f in files}
-            table = Table(title=f"{len(problems)} problems; {len(bad_files)} of {len(files)} episode files affected",
-                          title_justify="left")
+            table = Table(title=f"{len(problems)} problems; {len(bad_files)} of {len(files)} episode files affected"
+                                + schema, title_justify="left")
             for column in ("file", "check", "problem"):
                 table.add_column(column)
             for p in problems[:MAX_ROWS]:
@@ -49,7 +51,7 @@ def validate(
                 console.print(f"… and {len(problems) - MAX_ROWS} more (by check: "
                               + ", ".join(f"{k} {v}" for k, v in by_check.items()) + "); --json lists all")
         else:
-            console.print(f"[green]clean[/]: {len(files)} episode files")
+            console.print(f"[green]clean[/]: {len(files)} episode files{schema}")
     if problems or not files:
         raise typer.Exit(1)
 
@@ -58,8 +60,9 @@ def info(
     path: Path = typer.Argument(..., help="A dataset folder or a folder of episode files."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
-    """Episodes, frames, hours, settings, success and scores, per-stream statistics, disk size."""
+    """Episodes, schema, frames, hours, settings, success and scores, per-stream statistics, disk size."""
     from tfs_cli.data.info import STREAMS, dataset_info, to_json
+    from tfs_cli.data.schema import schemas_text
 
     path = _existing(path)
     if path.is_file():
@@ -82,6 +85,7 @@ def info(
     table.add_row("episodes", f"{data['episodes']} ({data['frames']} frames, {data['hours'] * 60:.1f} min)")
     for setting, n in data["settings"].items():
         table.add_row("  " + setting, str(n))
+    table.add_row("schema", schemas_text(summary.schemas))
     table.add_row("success rate", f"{data['success_rate']:.0%}")
     score = data["score"]
     table.add_row("score", f"mean {score['mean']:.3f}, quartiles {', '.join(f'{q:.2f}' for q in score['quartiles'])}")

@@ -1,7 +1,7 @@
 """`tfs dataset merge|split|drop`: the edits users ask for most, each keeping the manifest true.
 
-merge  copies the episodes of several datasets into a new one (files renumbered, each keeps its
-       seed and task in its attributes; the manifest lists the sources);
+merge  copies the episodes of several datasets of one schema into a new one (files renumbered, each
+       keeps its seed and task in its attributes; the manifest lists the sources);
 split  records a train/valid split by episode in the manifest (`splits`), which the training
        store uses;
 drop   deletes episodes by index (manifest order) or every failed one, file and entry.
@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from tfs_cli.data.manifest import EPISODES, MANIFEST, EpisodeEntry, Manifest, reconcile
+from tfs_cli.data.schema import one_schema, source_schemas
 from tfs_cli.data.store import valid_episodes
 from tfs_cli.errors import TfsError
 
@@ -29,6 +30,8 @@ def merge(sources: list[Path], out: Path) -> Manifest:
     if out.exists():
         raise TfsError(f"{out} exists: merge into a new folder")
     manifests = [_open(s) for s in sources]
+    schema = one_schema({s: source_schemas([s / e.file for e in m.episodes]) | {m.schema_version}
+                         for s, m in zip(sources, manifests, strict=True)}, "be merged", "keep separate datasets")
     tmp = out.with_name(f".{out.name}.tmp")
     shutil.rmtree(tmp, ignore_errors=True)
     (tmp / EPISODES).mkdir(parents=True)
@@ -36,7 +39,7 @@ def merge(sources: list[Path], out: Path) -> Manifest:
     merged = Manifest(task="+".join(dict.fromkeys(m.task for m in manifests)),
                       setting="+".join(dict.fromkeys(m.setting for m in manifests)), preset=first.preset,
                       rgb=all(m.rgb for m in manifests), base_seed=0,
-                      task_spec={"merged_from": [str(s) for s in sources]}, sim=first.sim)
+                      task_spec={"merged_from": [str(s) for s in sources]}, sim=first.sim, schema_version=schema)
     for source, manifest in zip(sources, manifests, strict=True):
         for entry in manifest.episodes:
             name = f"episode_{len(merged.episodes):06d}.h5"

@@ -1,4 +1,4 @@
-"""The HDF5 episode file, schema v1 (documented field by field in docs/data-format.md).
+"""The HDF5 episode file, schema v2 (documented field by field in docs/data-format.md).
 
 One file per episode, arrays chunked along time and gzip-compressed. The tactile field is
 the one array with a codec: it is stored as frame-to-frame differences of 0.003 mm counts,
@@ -20,7 +20,11 @@ from typing import Any
 import h5py
 import numpy as np
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2              # the schema this tfs writes
+SCHEMAS = {                     # every schema tfs reads and validates, with what it is
+    1: "first task suite",
+    2: "task suite v2",         # root attribute `estimate_error` (the demonstrator's perception error); chamfered objects
+}
 TACTILE_SCALE_MM = 0.003        # one stored count of the tactile field (the sensor noise std)
 TACTILE_ENCODING = "delta-t zigzag uint16"
 
@@ -74,7 +78,18 @@ def write_episode(path: str | Path, episode: Episode) -> None:
             if key == "obs/tactile":
                 dataset.attrs.update({"encoding": TACTILE_ENCODING, "scale_mm": TACTILE_SCALE_MM, "units": "mm"})
         for key, value in episode.attrs.items():
-            f.attrs[key] = json.dumps(value) if isinstance(value, (dict, list)) else value
+            f.attrs[key] = json_text(value) if isinstance(value, (dict, list)) else value
+
+
+def json_text(value: Any) -> str:
+    """JSON text of an attribute value; numpy arrays and scalars in it become lists and numbers."""
+    return json.dumps(value, default=_plain)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, (np.ndarray, np.generic)):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
 
 
 def read_episode(path: str | Path, keys: list[str] | None = None) -> Episode:

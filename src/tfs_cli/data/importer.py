@@ -3,7 +3,8 @@
 Every stream has its own timestamps and rate. The episode clock covers the span all streams
 cover: frames at 30 Hz, wrench at 4 samples per frame (120 Hz). Images and tactile fields take
 the latest sample at or before each tick (no invented images); wrench, state and action are
-interpolated linearly. Each imported episode is validated against schema v1 as it is written.
+interpolated linearly. Each imported episode is written in schema 2, with an empty `estimate_error`
+(no scripted demonstrator), and validated as it is written.
 See examples/real_xarm_mapping.yaml.
 """
 
@@ -22,6 +23,7 @@ from tfs_cli.atomic import atomic_path
 from tfs_cli.config import parse_mapping
 from tfs_cli.data.episode import ACTION_NAMES, SCHEMA_VERSION, Episode, write_episode
 from tfs_cli.data.manifest import EPISODES, EpisodeEntry, Manifest, episode_name
+from tfs_cli.data.schema import check_appendable
 from tfs_cli.data.validate import validate_file
 from tfs_cli.errors import TfsError
 
@@ -99,7 +101,7 @@ def import_file(path: Path, mapping: dict[str, Any], seed: int) -> Episode:
                      "success": bool(attrs.get("success", True)), "score": float(attrs.get("score", 1.0)),
                      "stage": 0, "events": [], "frame_hz": FRAME_HZ, "wrench_hz": FRAME_HZ * WRENCH_PER_FRAME,
                      "frames": frames, "duration_s": frames / FRAME_HZ, "source_file": str(path),
-                     "expert_finished": True, "failure": ""}
+                     "expert_finished": True, "failure": "", "estimate_error": {}}
     if len(state_names) != arrays["obs/state"].shape[1]:
         raise TfsError(f"mapping names {len(state_names)} state columns, {where} has {arrays['obs/state'].shape[1]}")
     return Episode(arrays, episode_attrs, {"obs/state": list(state_names), "action": ACTION_NAMES,
@@ -118,6 +120,8 @@ def import_folder(source: Path, mapping_path: Path, out: Path, progress: Callabl
         task=mapping["task"], setting=mapping.get("setting", "imported"), preset="imported", rgb="rgb" in mapping["streams"],
         base_seed=0, task_spec={"mapping": mapping, "source": str(source)}, sim={})
     done = {e.seed for e in manifest.episodes}
+    if any(seed not in done for seed in range(len(files))):
+        check_appendable(out, manifest.schema_version, "import into a new folder (another --out)")
     for seed, path in enumerate(files):
         if seed in done:
             if progress is not None:

@@ -10,6 +10,7 @@ import numpy as np
 
 from tfs_cli.data.episode import read_attrs, read_episode
 from tfs_cli.data.manifest import EPISODES
+from tfs_cli.data.schema import file_schema
 from tfs_cli.errors import TfsError
 
 STREAMS = {"obs/wrench": "wrench", "obs/state": "state", "action": "action", "obs/tactile": "tactile", "obs/rgb": "rgb"}
@@ -74,6 +75,7 @@ class DatasetInfo:
     seconds: float = 0.0
     bytes: int = 0
     settings: dict[str, int] = field(default_factory=dict)
+    schemas: dict[int, int] = field(default_factory=dict)          # episodes per schema version
     successes: int = 0
     scores: list[float] = field(default_factory=list)
     primitives: dict[str, int] = field(default_factory=dict)
@@ -83,7 +85,7 @@ class DatasetInfo:
     def as_dict(self) -> dict:
         scores = np.array(self.scores) if self.scores else np.zeros(1)
         return {"episodes": self.episodes, "frames": self.frames, "hours": self.seconds / 3600,
-                "disk_mb": self.bytes / 1e6, "settings": self.settings,
+                "disk_mb": self.bytes / 1e6, "settings": self.settings, "schemas": self.schemas,
                 "success_rate": self.successes / self.episodes if self.episodes else None,
                 "score": {"mean": float(scores.mean()), "min": float(scores.min()),
                           "quartiles": np.percentile(scores, [25, 50, 75]).tolist(),
@@ -109,6 +111,8 @@ def dataset_info(path: Path, progress=None) -> DatasetInfo:
         info.bytes += file.stat().st_size
         setting = f"{attrs.get('task')} ({attrs.get('setting')})"
         info.settings[setting] = info.settings.get(setting, 0) + 1
+        schema = file_schema(attrs)
+        info.schemas[schema] = info.schemas.get(schema, 0) + 1
         info.successes += bool(attrs.get("success"))
         info.scores.append(float(attrs.get("score", 0.0)))
         if attrs.get("primitive"):

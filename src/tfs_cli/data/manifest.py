@@ -7,6 +7,7 @@ and adds complete files the manifest does not list yet.
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -14,7 +15,7 @@ from typing import Any
 
 from tfs_cli import __version__
 from tfs_cli.atomic import write_json
-from tfs_cli.data.episode import SCHEMA_VERSION, read_attrs
+from tfs_cli.data.episode import SCHEMA_VERSION, json_text, read_attrs
 
 MANIFEST = "dataset.json"
 EPISODES = "episodes"
@@ -33,11 +34,13 @@ class EpisodeEntry:
     frames: int
     duration_s: float
     events: list[dict] = field(default_factory=list)
+    estimate_error: dict = field(default_factory=dict)      # schema 2; {} for schema 1
 
     @classmethod
     def from_attrs(cls, file: str, attrs: dict[str, Any]) -> EpisodeEntry:
         return cls(file=file, seed=int(attrs["seed"]), success=bool(attrs["success"]), score=float(attrs["score"]),
-                   frames=int(attrs["frames"]), duration_s=float(attrs["duration_s"]), events=list(attrs["events"]))
+                   frames=int(attrs["frames"]), duration_s=float(attrs["duration_s"]), events=list(attrs["events"]),
+                   estimate_error=json.loads(json_text(attrs.get("estimate_error", {}))))
 
 
 @dataclass
@@ -51,7 +54,7 @@ class Manifest:
     sim: dict
     episodes: list[EpisodeEntry] = field(default_factory=list)
     failed_seeds: list[int] = field(default_factory=list)
-    schema_version: int = SCHEMA_VERSION
+    schema_version: int = SCHEMA_VERSION          # of every episode listed (data/episode.py SCHEMAS)
     tfs_version: str = __version__
 
     @property
@@ -74,8 +77,6 @@ class Manifest:
 
     @classmethod
     def load(cls, folder: Path) -> Manifest:
-        import json
-
         data = json.loads((folder / MANIFEST).read_text())
         data.pop("counts", None)
         data.pop("updated", None)

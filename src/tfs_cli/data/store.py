@@ -11,8 +11,9 @@ Layout (`store.h5`):
   stats/<stream>/<s> per-channel count, mean, std, min, max, q01, q99 over the train split
   features/          cached features of frozen models (world-model latents, vision features);
                      later trainers add to it
-Root attributes: schema_version, sources (JSON: dataset folders), tasks (JSON: each source's task
-setting), valid_ratio, split_seed.
+Root attributes: schema_version (of the store's layout), episode_schema (the episodes' schema; one
+per store, absent from stores written before schema 2: read as 1), sources (JSON: dataset folders),
+tasks (JSON: each source's task setting), valid_ratio, split_seed.
 Written under a temporary name and renamed when complete.
 """
 
@@ -28,6 +29,7 @@ import numpy as np
 from tfs_cli.atomic import atomic_path
 from tfs_cli.data.episode import read_episode
 from tfs_cli.data.manifest import EPISODES
+from tfs_cli.data.schema import one_schema, source_schemas
 from tfs_cli.errors import TfsError
 
 STORE_SCHEMA = 1
@@ -71,8 +73,11 @@ def _manifest_split(sources: list[Path], files: list[tuple[int, Path]]) -> set[i
 
 def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_seed: int = 0,
                 progress: Callable[[], None] | None = None) -> dict:
-    """Convert every episode of `sources` into one store file at `out`; returns a summary."""
-    files = [(i, f) for i, source in enumerate(sources) for f in episode_files(source)]
+    """Convert every episode of `sources` (all of one schema) into one store file at `out`; returns a summary."""
+    by_source = {source: episode_files(source) for source in sources}
+    schema = one_schema({s: source_schemas(f) for s, f in by_source.items()}, "share a training store",
+                        "build one store per schema")
+    files = [(i, f) for i, source in enumerate(sources) for f in by_source[source]]
     rng = np.random.default_rng(split_seed)
     valid = _manifest_split(sources, files) or valid_episodes(len(files), valid_ratio, rng)
     rows = {k: [] for k in ("start", "length", "seed", "source", "success", "score", "split")}
@@ -124,7 +129,8 @@ def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_
         for key, parts in moments.items():
             _write_stats(store, key, np.stack(parts), np.concatenate(sample[key]))
         store.create_group("features")
-        store.attrs.update({"schema_version": STORE_SCHEMA, "sources": json.dumps([str(s) for s in sources]),
+        store.attrs.update({"schema_version": STORE_SCHEMA, "episode_schema": schema,
+                            "sources": json.dumps([str(s) for s in sources]),
                             "tasks": json.dumps([source_task(s) for s in sources]),
                             "valid_ratio": valid_ratio, "split_seed": split_seed})
     return {"episodes": len(files), "frames": total, "valid": len(valid)}
@@ -169,6 +175,11 @@ class TrainingStore:
     @property
     def streams(self) -> list[str]:
         return [k for k in STREAMS if f"frames/{k}" in self.file]
+
+    @property
+    def episode_schema(self) -> int:
+        """The schema version of the episodes the store was built from (1 for stores before schema 2)."""
+        return int(self.file.attrs.get("episode_schema", 1))
 
     @property
     def tasks(self) -> list[str]:

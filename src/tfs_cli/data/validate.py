@@ -1,21 +1,25 @@
-"""`tfs validate`: check episode files (and a dataset's manifest) against schema v1.
+"""`tfs validate`: check episode files (and a dataset's manifest) against their schema (1 or 2).
 
 Files are checked one at a time and arrays dataset by dataset, so memory stays bounded by the
 largest array of one episode. A file that is not readable HDF5 (truncated, corrupt, not HDF5)
-is one problem, never an exception.
+is one problem, never an exception. A dataset holds one schema: episodes (or a manifest) of
+another are a problem.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
 
-from tfs_cli.data.episode import LAYOUT, REQUIRED, SCHEMA_VERSION, TACTILE_ENCODING
+from tfs_cli.data.episode import LAYOUT, REQUIRED, SCHEMAS, TACTILE_ENCODING
 from tfs_cli.data.manifest import EPISODES, MANIFEST
+from tfs_cli.data.schema import schemas_text
 
 JSON_ATTRS = ("events",)
 ROW_SHAPES = {"obs/tactile": (2, 35, 20, 3), "obs/wrench": (6,), "action": (7,),
@@ -32,12 +36,18 @@ class Problem:
 
 def validate_file(path: Path) -> list[Problem]:
     """Every schema problem of one episode file (empty when clean)."""
+    return _validate_file(path)[1]
+
+
+def _validate_file(path: Path) -> tuple[int | None, list[Problem]]:
+    """(the file's schema version, None when unknown or unreadable; its problems)."""
     name = str(path)
     try:
         f = h5py.File(path, "r")
     except OSError as exc:
-        return [Problem(name, "readable", f"not a readable HDF5 file ({str(exc).splitlines()[0][:80]})")]
+        return None, [Problem(name, "readable", f"not a readable HDF5 file ({str(exc).splitlines()[0][:80]})")]
     problems: list[Problem] = []
+    schema = None
 
     def bad(check: str, message: str) -> None:
         problems.append(Problem(name, check, message))
@@ -45,8 +55,12 @@ def validate_file(path: Path) -> list[Problem]:
     try:
         with f:
             version = f.attrs.get("schema_version")
-            if version != SCHEMA_VERSION:
-                bad("schema", f"schema_version is {version!r}, expected {SCHEMA_VERSION}")
+            if isinstance(version, (int, np.integer)) and int(version) in SCHEMAS:
+                schema = int(version)
+            else:
+                bad("schema", f"schema_version is {version!r}, expected one of {', '.join(map(str, SCHEMAS))}")
+            if schema == 2:
+                _check_estimate_error(f.attrs.get("estimate_error"), bad)
             for key in JSON_ATTRS:
                 value = f.attrs.get(key)
                 if value is None:
@@ -67,7 +81,30 @@ def validate_file(path: Path) -> list[Problem]:
                 _check_clocks(f, bad)
     except (OSError, KeyError, ValueError, RuntimeError) as exc:   # damage found mid-read
         bad("readable", f"damaged while reading ({str(exc).splitlines()[0][:80]})")
-    return problems
+    return schema, problems
+
+
+def _check_estimate_error(value: Any, bad) -> None:
+    """Schema 2: `estimate_error` is a JSON object of numbers or lists of numbers ({} without an estimate)."""
+    if value is None:
+        bad("attributes", "attribute 'estimate_error' is missing: schema 2 episodes need it "
+                          "(a JSON object, {} without a demonstrator estimate)")
+        return
+    try:
+        data = json.loads(value)
+    except (TypeError, ValueError):
+        bad("attributes", "attribute 'estimate_error' is not valid JSON")
+        return
+    if not isinstance(data, dict):
+        bad("attributes", f"attribute 'estimate_error' is a JSON {type(data).__name__}, expected an object")
+        return
+    wrong = [k for k, v in data.items() if not (all(map(_number, v)) if isinstance(v, list) else _number(v))]
+    if wrong:
+        bad("attributes", f"estimate_error {', '.join(wrong)}: expected finite numbers or lists of them")
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _check_array(f: h5py.File, key: str, frames: int | None, ratio: int, bad) -> None:
@@ -115,27 +152,40 @@ def _check_clocks(f: h5py.File, bad) -> None:
             bad("timestamps", f"{key} drifts from {rate:g} Hz (step {steps.min():.4f}-{steps.max():.4f} s)")
 
 
-def validate_path(path: Path) -> tuple[list[Path], list[Problem]]:
-    """Validate one episode file, a folder of them, or a dataset folder (with its manifest)."""
-    if path.is_file():
-        return [path], validate_file(path)
-    folder = path / EPISODES if (path / EPISODES).is_dir() else path
-    files = sorted(folder.glob("*.h5"))
-    problems = [p for file in files for p in validate_file(file)]
+def validate_path(path: Path) -> tuple[list[Path], list[Problem], dict[int, int]]:
+    """Validate one episode file, a folder of them, or a dataset folder (with its manifest);
+    returns the files, the problems and the number of episodes of each schema."""
+    files = [path] if path.is_file() else sorted((path / EPISODES if (path / EPISODES).is_dir() else path).glob("*.h5"))
+    problems: list[Problem] = []
+    schemas: dict[int, int] = {}
+    for file in files:
+        schema, found = _validate_file(file)
+        problems += found
+        if schema is not None:
+            schemas[schema] = schemas.get(schema, 0) + 1
+    schemas = dict(sorted(schemas.items()))
+    if len(schemas) > 1:
+        problems.append(Problem(str(path), "schema", f"episodes mix schemas {schemas_text(schemas)}: a dataset "
+                                                     "holds one; collect the old episodes again into a new folder"))
     manifest = path / MANIFEST
     if manifest.exists():
-        problems += _check_manifest(path, manifest, files)
-    return files, problems
+        problems += _check_manifest(path, manifest, files, list(schemas))
+    return files, problems, schemas
 
 
-def _check_manifest(root: Path, manifest: Path, files: list[Path]) -> list[Problem]:
+def _check_manifest(root: Path, manifest: Path, files: list[Path], schemas: list[int]) -> list[Problem]:
     try:
         data = json.loads(manifest.read_text())
         listed = {e["file"] for e in data["episodes"]}
     except (ValueError, KeyError, TypeError) as exc:
         return [Problem(str(manifest), "manifest", f"not a valid manifest ({exc.__class__.__name__})")]
+    problems = []
+    version = data.get("schema_version", 1)
+    if schemas and schemas != [version]:
+        problems.append(Problem(str(manifest), "schema", f"schema_version is {version!r}, its episodes are schema "
+                                                         + " and ".join(map(str, sorted(schemas)))))
     on_disk = {str(f.relative_to(root)) for f in files}
-    problems = [Problem(str(manifest), "manifest", f"lists {f}, which is not on disk") for f in sorted(listed - on_disk)]
+    problems += [Problem(str(manifest), "manifest", f"lists {f}, which is not on disk") for f in sorted(listed - on_disk)]
     problems += [Problem(str(manifest), "manifest", f"does not list {f}") for f in sorted(on_disk - listed)]
     counts = data.get("counts", {})
     if counts.get("episodes") not in (None, len(listed)):
@@ -143,5 +193,6 @@ def _check_manifest(root: Path, manifest: Path, files: list[Path]) -> list[Probl
     return problems
 
 
-def as_json(files: list[Path], problems: list[Problem]) -> str:
-    return json.dumps({"files": len(files), "clean": not problems, "problems": [asdict(p) for p in problems]}, indent=2)
+def as_json(files: list[Path], problems: list[Problem], schemas: dict[int, int]) -> str:
+    return json.dumps({"files": len(files), "clean": not problems, "schemas": schemas,
+                       "problems": [asdict(p) for p in problems]}, indent=2)

@@ -69,6 +69,7 @@ class Recorder:
             "events": [e.as_dict() for e in task.events], "frame_hz": frame_hz,
             "wrench_hz": sim_cfg["rates"]["wrench_hz"], "frames": len(recording.frames),
             "duration_s": len(recording.frames) / frame_hz, "sim": sim_cfg, "task_params": task.params,
+            "estimate_error": getattr(expert, "estimate_error", {}),
             "expert_finished": bool(expert.done), **task.extra_attrs(),
         }
         names = {"obs/state": list(STATE_NAMES), "action": ACTION_NAMES, "action_abs": ACTION_ABS_NAMES,
