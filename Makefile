@@ -4,7 +4,8 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install test lint demo probe bench-sim bench-collect bench-experts bench-wm-conditions bench-table1 docs-figures clean
+.PHONY: install test lint demo probe bench-sim bench-collect bench-experts bench-wm-conditions bench-table1 bench-references \
+        docs-figures clean
 
 install: $(BIN)/tfs
 
@@ -57,6 +58,21 @@ bench-wm-conditions: install
 # the full Table I through tfs bench, timed (docs/performance.md): needs at least one checkpoint per method under runs/
 bench-table1: install
 	rm -rf out/table1; $(BIN)/python benchmarks/table1_timing.py --runs runs --out out/table1 --workers 2
+
+# the reference rows (docs/benchmark.md#reference-rows): 10 demos per setting without RGB, mean and replay fitted on
+# them (a perturbation setting adds its nominal demos), the expert and the three references on the eight settings.
+# --valid-ratio 0: every demo is a training demo (the references read only the training split; nothing is validated)
+REF_SETTINGS = wiping swiping adjustment locking insertion wiping_p swiping_p adjustment_p
+bench-references: install
+	rm -rf out/refs; for t in $(REF_SETTINGS); do \
+	  $(BIN)/tfs collect --task $$t --episodes 10 --no-rgb --out out/refs/data/$$t || exit 1; done
+	$(BIN)/tfs convert out/refs/data/* --to store --out out/refs/store.h5 --valid-ratio 0
+	for m in mean replay; do for t in $(REF_SETTINGS); do \
+	  $(BIN)/tfs train policy --method $$m --task $$t --data out/refs/store.h5 --out out/refs/runs/policy/$$m/$$t \
+	    || exit 1; done; done
+	$(BIN)/tfs bench --methods expert,zero,mean,replay --tasks all --trials 20 --runs out/refs/runs --out out/refs/results \
+	  --workers 2
+	$(BIN)/tfs report out/refs/results --format markdown
 
 # regenerate every picture in docs/img
 docs-figures: install

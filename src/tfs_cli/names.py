@@ -6,12 +6,17 @@ from __future__ import annotations
 
 OURS = "tacforesight"
 EXPERT = "expert"
+ZERO, MEAN, REPLAY = "zero", "mean", "replay"
 
 BASELINES = {"dp": "DP", "dp_tf": "DP+Tactile+Force", "kinedex": "KineDex", "foar": "FoAR", "rdp": "RDP"}
 ABLATIONS = {"parallel_fusion": "Parallel fusion", "no_force_condition": "w/o force condition",
              "no_predicted_tactile": "w/o predicted tactile", "no_cross_attention": "w/o cross-attention",
              "no_adaptive_gate": "w/o adaptive gate"}
-TITLES = {OURS: "Ours", **ABLATIONS, **BASELINES, EXPERT: "Expert (scripted ceiling)"}
+# reference rows beside the expert's, never ranked: hold the pose, the demos' mean action, one demo open-loop
+REFERENCES = {ZERO: "Hold still (zero)", MEAN: "Mean action (mean)", REPLAY: "Open-loop replay (replay)"}
+UNRANKED = (EXPERT, *REFERENCES)         # the rows under the rule, in this order
+NO_CHECKPOINT = (EXPERT, ZERO)           # run without a run folder
+TITLES = {OURS: "Ours", **ABLATIONS, **BASELINES, EXPERT: "Expert (scripted ceiling)", **REFERENCES}
 METHODS = tuple(TITLES)                  # every name `tfs bench --methods` accepts
 
 TABLE_I_METHODS = (*BASELINES, OURS)       # Table I's rows, top to bottom

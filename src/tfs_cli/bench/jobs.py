@@ -16,6 +16,7 @@ from pathlib import Path
 
 from tfs_cli.bench.plan import BenchPlan, Job, policy_folder
 from tfs_cli.bench.records import VIDEOS, Outcome, cost_of, make_record
+from tfs_cli.names import EXPERT, REFERENCES
 
 Emit = Callable[[dict, dict], None]        # (record, cost) of one trial
 
@@ -54,11 +55,16 @@ def setup_worker(threads: int) -> None:
 
 
 def load_method(method: str, folder: Path, device: str, frame_hz: int):
-    """The policy of a method: the scripted experts, or a checkpoint through the runtime."""
-    if method == "expert":
+    """The policy of a method: the scripted experts, a reference method (no torch), or a
+    checkpoint through the runtime."""
+    if method == EXPERT:
         from tfs_cli.bench.expert import ExpertPolicy
 
         return ExpertPolicy(frame_hz)
+    if method in REFERENCES:
+        from tfs_cli.policies.reference import load_reference
+
+        return load_reference(method, folder)
     from tfs_cli.policies.runtime import load_policy
 
     return load_policy(folder, device=device)

@@ -17,7 +17,7 @@ from pathlib import Path
 from tfs_cli.bench.seeds import check_disjoint, run_meta, trial_seed
 from tfs_cli.checkpoints import checkpoint_hash
 from tfs_cli.errors import TfsError
-from tfs_cli.names import ABLATION_SETTINGS, OURS
+from tfs_cli.names import ABLATION_SETTINGS, NO_CHECKPOINT, OURS
 
 
 @dataclass(frozen=True)
@@ -94,14 +94,14 @@ def train_command(plan: BenchPlan, method: str, setting: str) -> str:
 
 
 def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
-    """Hash every cell's checkpoint; all missing ones are named in one error, with the commands
-    that make them. Refuses checkpoints trained on an evaluation seed, and adds a warning to
+    """Hash every cell's checkpoint (the experts and `zero` have none); all missing ones are named in
+    one error, with the commands that make them. Refuses checkpoints trained on an evaluation seed, and adds a warning to
     `plan.warnings` for each checkpoint whose training data held no demo of the setting it runs on."""
     missing, hashes = [], {}
     seeds = [trial_seed(plan.seed_base, k) for k in range(plan.trials)]
     for method, setting in plan.cells:
         folder = policy_folder(plan.runs, method, setting)
-        if method == "expert":
+        if method in NO_CHECKPOINT:
             hashes[f"{method}/{setting}"] = None
         elif not (folder / "model.safetensors").is_file():
             missing.append(train_command(plan, method, setting))

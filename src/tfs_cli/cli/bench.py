@@ -23,8 +23,8 @@ RESULTS = Path("results")
 
 
 def bench(
-    methods: str = typer.Option(None, "--methods", help="Methods, comma-separated (expert: the scripted demonstrators). "
-                                "Default: tacforesight (none with --ablations)."),
+    methods: str = typer.Option(None, "--methods", help="Methods, comma-separated (expert: the scripted demonstrators; "
+                                "zero, mean, replay: the reference rows). Default: tacforesight (none with --ablations)."),
     baselines: str = typer.Option("", "--baselines", help="Baselines to add: dp,dp_tf,kinedex,foar,rdp or all."),
     ablations: str = typer.Option("", "--ablations", help="Table III variants to add on wiping, wiping_p and "
                                   "swiping_p (with tacforesight), comma-separated or all."),

@@ -121,9 +121,11 @@ def train_wm(
     Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
 
 
-@train_app.command("policy", help="Train a policy (TacForeSight, an ablation or a baseline) for one task setting.")
+@train_app.command("policy", help="Train a policy (TacForeSight, an ablation or a baseline), or fit a reference "
+                   "(mean, replay), for one task setting.")
 def train_policy(
-    method: str = typer.Option("tacforesight", "--method", help="tacforesight, an ablation or a baseline (dp, ...)."),
+    method: str = typer.Option("tacforesight", "--method", help="tacforesight, an ablation, a baseline (dp, ...) or "
+                               "a reference (mean, replay: fitted without gradient steps; zero needs no training)."),
     task: str = typer.Option(None, "--task", help="Task setting; perturbation settings add their nominal demos "
                              "(default: the --out folder's name when it is a setting, else every episode)."),
     data: list[Path] = typer.Option(None, "--data", help="A training store (.h5) or dataset folders (default: "
@@ -138,20 +140,27 @@ def train_policy(
     preset: str = PRESET,
     overrides: list[str] = OVERRIDES,
 ) -> None:
+    from tfs_cli.names import REFERENCES, ZERO
     from tfs_cli.policies.registry import get_method
     from tfs_cli.sim.tasks.registry import TASK_SETTINGS
     from tfs_cli.train.policy import train_policy as run_training
     from tfs_cli.train.policy import training_tasks
 
-    spec = get_method(method)
+    if method == ZERO:
+        Console(soft_wrap=True).print("zero needs no training: `tfs bench --methods zero` runs it without a run folder")
+        return
+    spec = None if method in REFERENCES else get_method(method)
     cfg = load_preset(preset, overrides or [])
     if task is not None and task not in TASK_SETTINGS:
         raise TfsError(f"unknown --task {task!r}: use one of {', '.join(TASK_SETTINGS)}")
     out = out or Path("runs/policy") / method / (task or "all")
     task = task or (out.name if out.name in TASK_SETTINGS else None)
-    device = _init_distributed(device)
     if (out / "model.safetensors").exists() and not resume:
         raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
+    if spec is None:
+        _fit_reference(method, _store(data, out), out, training_tasks(task) if task else None)
+        return
+    device = _init_distributed(device)
     store = _store(data, out)
     wm_folder = wm or (Path(spec.world_model) if spec.world_model else None)
     steps = cfg["train_policy"]["steps"]
@@ -170,6 +179,16 @@ def train_policy(
         final, _ = run_training(store, cfg, method, out, training_tasks(task) if task else None, wm_folder, resume,
                                 on_step, device, vision_weights)
     Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
+
+
+def _fit_reference(method: str, store: Path, out: Path, tasks: list[str] | None) -> None:
+    """`mean` or `replay`: read the training episodes, write the run folder (no gradient steps)."""
+    from tfs_cli.policies.reference import write_reference
+
+    meta = write_reference(method, store, out, tasks)
+    episodes = meta["episodes"]["train"]
+    Console().print(f"wrote {out}: {method} of {episodes} training episode(s), {meta['frames']} frames, of "
+                    f"{', '.join(tasks or ['every task'])}")
 
 
 @eval_app.command("wm", help="MSE, cosine and symmetric KL between predicted and target latents.")

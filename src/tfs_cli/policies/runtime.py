@@ -105,7 +105,8 @@ class ChunkRuntime:
 
 
 def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = None):
-    """The runtime policy of a `tfs train policy` run folder."""
+    """The runtime policy of a `tfs train policy` run folder (a reference method's included)."""
+    from tfs_cli.names import REFERENCES
     from tfs_cli.policies.registry import get_method
     from tfs_cli.train.loop import Run
 
@@ -113,6 +114,10 @@ def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = 
     if not (folder / "model.safetensors").exists() or not (folder / "config.yaml").exists():
         raise TfsError(f"{folder} holds no trained policy: train one with `tfs train policy`")
     config = yaml.safe_load((folder / "config.yaml").read_text())
+    if config["model"] in REFERENCES:
+        from tfs_cli.policies.reference import load_reference
+
+        return load_reference(config["model"], folder)
     method, preset, meta = get_method(config["model"]), config["preset"], config["meta"]
     model = method.build(preset, meta)
     Run(folder).load_model(model)

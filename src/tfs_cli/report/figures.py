@@ -10,6 +10,7 @@ from tfs_cli.plots import plt
 from tfs_cli.report.cells import Table
 
 COLOURS = ("#9e9e9e", "#6baed6", "#74c476", "#fd8d3c", "#9e9ac8", "#d62728")
+HATCHES = ("//", "..", "xx", "\\\\")     # the unranked rows (expert, references): white, hatched
 
 
 def table_chart(table: Table, out_dir: Path, stem: str = "table1") -> list[Path]:
@@ -17,6 +18,7 @@ def table_chart(table: Table, out_dir: Path, stem: str = "table1") -> list[Path]
     columns, rows = table.columns, table.rows
     x = np.arange(len(columns), dtype=float)
     width = 0.8 / max(len(rows), 1)
+    hatches = {id(row): HATCHES[k % len(HATCHES)] for k, row in enumerate(r for r in rows if not r.ranked)}
     fig, ax = plt.subplots(figsize=(max(8.0, 1.1 * len(columns)), 3.8))
     for i, row in enumerate(rows):
         cells = [row.cells[c.key] for c in columns]
@@ -24,9 +26,10 @@ def table_chart(table: Table, out_dir: Path, stem: str = "table1") -> list[Path]
         lo = np.array([np.nan if c.lo is None else c.lo * 100 for c in cells])
         hi = np.array([np.nan if c.hi is None else c.hi * 100 for c in cells])
         pos = x - 0.4 + width * (i + 0.5)
-        colour = "white" if row.rule_above else COLOURS[i % len(COLOURS)]
-        ax.bar(pos, np.nan_to_num(mean), width, color=colour, edgecolor="0.3", linewidth=0.5,
-               hatch="//" if row.rule_above else None, label=row.label)
+        colour = COLOURS[i % len(COLOURS)] if row.ranked else "white"
+        hatch = hatches.get(id(row))
+        ax.bar(pos, np.nan_to_num(mean), width, color=colour, edgecolor="0.3", linewidth=0.5, hatch=hatch,
+               label=row.label)
         ax.errorbar(pos, mean, yerr=[mean - lo, hi - mean], fmt="none", ecolor="0.15", elinewidth=0.8, capsize=1.5)
         published = np.array([np.nan if c.paper is None else c.paper * 100 for c in cells])
         if np.isfinite(published).any():

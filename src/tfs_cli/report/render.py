@@ -70,7 +70,7 @@ def markdown(tables: list[Table], preamble: list[str]) -> str:
                  "| " + " | ".join([table.row_header] + [c.label for c in table.columns]) + " |",
                  "|:--|" + "--:|" * len(table.columns)]
         for row in table.rows:
-            label = f"*{row.label}*" if row.rule_above else row.label
+            label = row.label if row.ranked else f"*{row.label}*"
             cells = [_plain(cell_text(row.cells.get(c.key, Cell()), c)) for c in table.columns]
             lines.append("| " + " | ".join([label] + cells) + " |")
         lines += [""] + [f"- {note}" for note in table.notes]
@@ -129,7 +129,7 @@ def latex(tables: list[Table], preamble: list[str]) -> str:
         for row in table.rows:
             if row.rule_above:
                 lines.append(r"\midrule")
-            label = rf"\textit{{{tex(row.label)}}}" if row.rule_above else tex(row.label)
+            label = tex(row.label) if row.ranked else rf"\textit{{{tex(row.label)}}}"
             lines.append(" & ".join([label] + [_tex_cell(cell_text(row.cells.get(c.key, Cell()), c))
                                                for c in table.columns]) + r" \\")
         lines += [r"\bottomrule", r"\end{tabular}"]
@@ -207,7 +207,7 @@ def html_page(tables: list[Table], preamble: list[str], figures: dict[str, bytes
         for row in table.rows:
             cells = "".join(f"<td>{_html_cell(cell_text(row.cells.get(c.key, Cell()), c))}</td>"
                             for c in table.columns)
-            label = f"<i>{html.escape(row.label)}</i>" if row.rule_above else html.escape(row.label)
+            label = html.escape(row.label) if row.ranked else f"<i>{html.escape(row.label)}</i>"
             opening = '<tr class="rule">' if row.rule_above else "<tr>"
             rows.append(f"{opening}<td>{label}</td>{cells}</tr>")
         body += [f"<h2>{html.escape(table.title)}</h2>",

@@ -13,10 +13,12 @@ from tfs_cli.names import (
     NOMINAL,
     OURS,
     PERTURBED,
+    REFERENCES,
     SETTINGS,
     TABLE_I_METHODS,
     TABLE_III_METHODS,
     TITLES,
+    UNRANKED,
 )
 from tfs_cli.report import paper, stats
 from tfs_cli.report.cells import (
@@ -33,7 +35,7 @@ from tfs_cli.report.cells import (
 )
 from tfs_cli.report.records import Trial
 
-RATE_ROWS = (*TABLE_I_METHODS, *ABLATIONS, EXPERT)     # the inference-rate table's row order
+RATE_ROWS = (*TABLE_I_METHODS, *ABLATIONS, *UNRANKED)  # the inference-rate table's row order
 WM_CONDITIONS = {"none": "w/o Condition", "rgb": "RGB Image", "state": "Robot State", "wrench": "Wrist Wrench"}
 
 
@@ -42,6 +44,24 @@ def _values(trials: list[Trial], metric: str) -> np.ndarray:
     policy recovers and completes, so its completion score is the success (0 or 1)."""
     return np.array([float(t.success) if metric == "success" or t.setting in PERTURBED else t.score
                      for t in trials])
+
+
+def unranked_rows(trials: list[Trial], settings) -> list[str]:
+    """The expert and reference methods with records on `settings`, in UNRANKED's order."""
+    present = {t.method for t in trials if t.setting in settings}
+    return [m for m in UNRANKED if m in present]
+
+
+def _row(method: str, cells: dict[str, Cell], previous: list[Row]) -> Row:
+    """A table row; an expert or reference row is not ranked, and the first of them has the rule above."""
+    unranked = method in UNRANKED
+    return Row(method, TITLES[method], cells, rule_above=unranked and all(r.ranked for r in previous),
+               ranked=not unranked)
+
+
+REFERENCE_NOTE = ("Reference rows (not ranked): Hold still sends the action that keeps the pose, Mean action the "
+                  "training demos' mean action, Open-loop replay one training demo's actions whatever happens; "
+                  "a column where they come near the learned methods does not measure closed-loop skill.")
 
 
 def group_trials(trials: list[Trial]) -> dict[tuple[str, str], list[Trial]]:
@@ -66,7 +86,7 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
     columns += [Column(k, v, group="In-Process Perturbation Tasks") for k, v in PERTURBED.items()]
     columns += [Column("avg_nominal", "Nominal", group="Average"), Column("avg_perturbation", "Perturbation",
                                                                           group="Average")]
-    methods = [*TABLE_I_METHODS] + ([EXPERT] if any(t.method == EXPERT for t in trials) else [])
+    methods = [*TABLE_I_METHODS, *unranked_rows(trials, SETTINGS)]
     rows = []
     for method in methods:
         values = {s: _values(grouped.get((method, s), []), metric) for s in SETTINGS}
@@ -79,8 +99,7 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
                 cells[s].paper = published[s] / 100
             cells["avg_nominal"].paper = round(np.mean([published[s] for s in NOMINAL]), 1) / 100
             cells["avg_perturbation"].paper = round(np.mean([published[s] for s in PERTURBED]), 1) / 100
-        expert = method == EXPERT
-        rows.append(Row(method, TITLES[method], cells, rule_above=expert, ranked=not expert))
+        rows.append(_row(method, cells, rows))
     table = Table("table1", f"Table I — {what} (%) on the contact-rich and the in-process perturbation tasks",
                   columns, rows, row_header="Policy")
     mark_best(table)
@@ -90,6 +109,8 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
                        "counts; – unless every column has trials).")
     if EXPERT in methods:
         table.notes.append("Expert: the scripted demonstrators, the ceiling the task settings allow (not ranked).")
+    if set(methods) & set(REFERENCES):
+        table.notes.append(REFERENCE_NOTE)
     if with_paper:
         table.notes.append("(paper N): paper Table I (real xArm7, 20 trials per cell, completion score); its averages "
                            "are of its cells — 79.0% and 86.7% for Ours, as its Sec. IV-C quotes.")
@@ -104,22 +125,25 @@ def table_three(trials: list[Trial], metric: str = "score", with_paper: bool = F
     columns = [Column(s, SETTINGS[s]) for s in ABLATION_SETTINGS]
     columns.append(Column("recovery", "Recovery (s)", unit="s", scale=1.0, digits=2, better="low", show_n=True))
     perturbed = [s for s in ABLATION_SETTINGS if s in PERTURBED]
+    references = [m for m in unranked_rows(trials, ABLATION_SETTINGS) if m in REFERENCES]
     rows = []
-    for method in TABLE_III_METHODS:
+    for method in [*TABLE_III_METHODS, *references]:
         cells = {s: outcome_cell(_values(grouped.get((method, s), []), metric)) for s in ABLATION_SETTINGS}
         recovered = np.array([t.recovery_time for s in perturbed for t in grouped.get((method, s), [])
                               if t.recovery_time is not None])
         cells["recovery"] = outcome_cell(recovered, flag_few=False)
-        if with_paper:
+        if with_paper and method in paper.TABLE_III:
             for s in ABLATION_SETTINGS:
                 cells[s].paper = paper.TABLE_III[method][s] / 100
             cells["recovery"].paper = paper.RECOVERY_S.get(method)
-        rows.append(Row(method, TITLES[method], cells))
+        rows.append(_row(method, cells, rows))
     table = Table("table3", f"Table III — Policy ablation: {what.lower()} (%) and mean recovery time", columns, rows)
     mark_best(table)
     table.notes.append(_interval_note(metric))
     table.notes.append("Recovery (s): mean recovery_time over the Wiping-P and Swiping-P trials that recovered "
                        "(n = recovered trials; trials that never recovered are not in it).")
+    if references:
+        table.notes.append(REFERENCE_NOTE)
     if with_paper:
         table.notes.append("(paper N): paper Table III; recovery times from its Sec. IV-D text (2.56 s with the "
                            "adaptive gate, 4.06 s without).")
@@ -225,7 +249,7 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
             d = _values([ours[s] for s in seeds], metric) - _values([theirs[s] for s in seeds], metric)
             cells[column.key] = Cell(float(d.mean()), n=len(seeds), p=stats.sign_flip_p(d),
                                      few=len(seeds) < PAPER_TRIALS)
-        rows.append(Row(row.key, row.label, cells, rule_above=row.rule_above))
+        rows.append(Row(row.key, row.label, cells, rule_above=row.rule_above, ranked=row.ranked))
     name = base.title.split(" — ")[0]
     table = Table(f"paired_{base.key}", f"{name}, paired — Ours minus each method (percentage points)", columns, rows)
     table.notes.append("Trials matched by seed; p: two-sided sign-flip permutation test of the mean difference "
