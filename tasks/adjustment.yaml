@@ -6,7 +6,7 @@
 type: adjustment
 title: Tube Adjustment & Insertion
 setting: nominal
-horizon_s: 24.0
+horizon_s: 30.0                      # task suite v2: the start is away from both fixture and rack
 tube:
   radius: 0.008                      # half width of the square tube
   half_length: 0.05
@@ -15,24 +15,26 @@ tube:
   grasp_offset: 0.012                # tube centre below the TCP along the tool axis
   mass: 0.03
   grip_force: 40.0                   # N holding; the expert loosens it to adjust
-fixture:
-  x: {uniform: [0.40, 0.46]}
-  y: {uniform: [0.10, 0.16]}
+fixture:                             # task suite v2: fixture and rack anywhere in 10 x 12 cm patches
+  x: {uniform: [0.38, 0.48]}
+  y: {uniform: [0.06, 0.18]}
   size: [0.01, 0.05, 0.015]          # half sizes of the low wall
   friction: 0.3
 rack:
-  x: {uniform: [0.42, 0.50]}
-  y: {uniform: [-0.12, -0.04]}
+  x: {uniform: [0.40, 0.52]}
+  y: {uniform: [-0.14, -0.02]}
+  yaw: {uniform: [-20.0, 20.0]}      # deg
   half_size: 0.03
   height: 0.03
   hole: 0.0085                       # half width of the square hole (the tube's is 8 mm)
   depth: 0.022
+  chamfer: 0.0015                    # 45-degree lead-in on the hole's rim (a rack's countersink)
   insertion_depth: 0.015
   friction: 0.3
-start:
+start:                               # TCP offset from the home pose, independent of fixture and rack
   dx: {uniform: [-0.02, 0.02]}
   dy: {uniform: [-0.02, 0.02]}
-  dz: {uniform: [0.03, 0.06]}
+  dz: {uniform: [-0.04, 0.0]}
 scoring:
   upright_tolerance: 3.0             # deg
   upright_hold: 0.5                  # s the tube must stay upright in the grasp for stage 1
@@ -48,4 +50,8 @@ expert:
   search_speed: 0.01
   force_gain: 0.0004
   reaction_delay: 0.2
+  replan_shift: 0.003                # m the seen fixture may move before the push is set up again
+  perception:                        # the demonstrator's estimates, drawn per episode for the fixture and the rack:
+    position: 0.003                  #   up to 3 mm off in the table plane
+    yaw: 2.0                         #   and 2 degrees (the square tube fits the hole up to 3.4 degrees)
 perturbation: null

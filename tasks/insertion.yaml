@@ -2,19 +2,20 @@
 # flexcomp with elasticity, clamped in the ferrule) and inserts the exposed tip into a socket
 # hole with about 1 mm of clearance. Success only if the tip reaches the full insertion depth
 # inside the hole. The demonstrator's estimate of the hole position is off by up to
-# `expert.perception_error`, so it has to find the hole by touch (a spiral search).
+# `expert.perception.position`, so it has to find the hole by touch (a spiral search).
 # `{uniform: [lo, hi]}` is sampled per episode from the seed; lengths in m.
 type: insertion
 title: Wire Insertion
 setting: nominal
 horizon_s: 24.0
 socket:
-  x: {uniform: [0.40, 0.48]}
-  y: {uniform: [-0.08, 0.08]}
+  x: {uniform: [0.36, 0.50]}          # task suite v2: anywhere in a 14 x 24 cm patch of the table
+  y: {uniform: [-0.12, 0.12]}
   half_size: 0.02                   # outer half width of the socket block
   height: 0.03
   hole: 0.002                       # half width of the square hole (the wire's radius is 1.5 mm)
   depth: 0.025                      # hole depth
+  chamfer: 0.001                    # 45-degree lead-in on the rim (a connector housing's 0.5-1 mm)
   insertion_depth: 0.015            # the tip must get this far below the rim
   friction: 0.3
 wire:
@@ -30,15 +31,17 @@ ferrule:
   grasp_offset: 0.004               # ferrule centre below the TCP along the tool axis
   mass: 0.01
   grip_force: 30.0
-start:
+start:                              # TCP offset from the home pose, independent of the socket
   dx: {uniform: [-0.02, 0.02]}
   dy: {uniform: [-0.02, 0.02]}
-  dz: {uniform: [0.03, 0.06]}
+  dz: {uniform: [-0.04, 0.0]}
 scoring:
   success_score: 1.0
 expert:
   approach_speed: 0.05              # m/s of the commanded TCP on the way above the hole estimate
-  perception_error: 0.003           # m, radius of the random error of its hole estimate
+  perception:                       # the demonstrator's estimate of the hole: a random error of up to
+    position: 0.003                 #   3 mm (radius, m) and
+    yaw: 0.0                        #   no yaw (a square hole on a wire needs none), drawn per episode
   touch_force: 0.3                  # N (the wire bends: the force builds up slowly)
   press_force: 1.0                  # N held while searching
   search_pitch: 0.0008              # m of spiral radius per turn

@@ -7,10 +7,10 @@ title: Vase Wiping
 setting: nominal
 horizon_s: 24.0
 vase:
-  radius: {uniform: [0.10, 0.12]}          # the vase body is a horizontal cylinder (axis along x)
-  length: 0.16
-  x: {uniform: [0.42, 0.48]}
-  y: {uniform: [-0.03, 0.03]}
+  radius: {uniform: [0.08, 0.13]}          # the vase body is a horizontal cylinder (axis along x);
+  length: 0.16                             # its top is 16-26 cm above the table
+  x: {uniform: [0.40, 0.50]}               # task suite v2: placed anywhere in a 10 x 16 cm patch
+  y: {uniform: [-0.08, 0.08]}
   mass: 1.5
   friction: 0.6
 path:
@@ -23,10 +23,10 @@ tool:
   mass: 0.06
   sponge_solref: [-400.0, -30.0]  # a soft sponge (direct stiffness, damping)
   grip_force: 45.0
-start:                              # TCP start offset from the pose above the arc's start
-  dx: {uniform: [-0.02, 0.02]}
+start:                              # TCP offset from the home pose (independent of the vase), the
+  dx: {uniform: [-0.02, 0.02]}      # tool tilted as at the arc's start
   dy: {uniform: [-0.02, 0.02]}
-  dz: {uniform: [0.04, 0.08]}
+  dz: {uniform: [0.0, 0.03]}
 scoring:
   force_band: [2.0, 14.0]         # normal force between sponge and vase that counts as wiping
   success_score: 1.0
@@ -35,4 +35,9 @@ expert:
   speed: 0.025                    # m/s along the arc
   force_gain: 0.0006              # m per N of force error per frame (integral force control)
   reaction_delay: 0.2             # s, how stale the demonstrator's view of the vase pose is
+  approach_speed: 0.05            # m/s of the commanded TCP from the start pose to the arc
+  turn_speed: 30.0                # deg/s of its rotation
+  perception:                     # the demonstrator's estimate of the vase centre, drawn per episode:
+    position: 0.004               #   up to 4 mm off in the table plane (the force loop finds the height)
+    yaw: 0.0                      #   (a cylinder about x has no yaw to misjudge)
 perturbation: null

@@ -10,6 +10,8 @@ from tfs_cli.sim.loop import EpisodeLoop
 from tfs_cli.sim.tasks.registry import make_task
 from tfs_cli.sim.tasks.spec import load_task_spec, sample, task_names
 
+SETTINGS = ("wiping", "swiping", "adjustment", "locking", "insertion", "wiping_p", "swiping_p", "adjustment_p")
+
 
 @pytest.fixture(scope="module")
 def episodes(sim_cfg):
@@ -43,7 +45,7 @@ def test_expert_episode_completes(episodes, name):
         (event,) = attrs["events"]
         assert event["type"] == {"wiping_p": "height", "swiping_p": "angle", "adjustment_p": "pose"}[name]
         assert 0.0 < event["time"] < attrs["duration_s"] and event["recovery_time"] is not None
-        low, high = {"wiping_p": (0.01, 0.03), "swiping_p": (5.0, 15.0), "adjustment_p": (0.02, 0.04)}[name]
+        low, high = {"wiping_p": (0.01, 0.03), "swiping_p": (5.0, 15.0), "adjustment_p": (0.01, 0.02)}[name]
         assert low <= abs(event["magnitude"]) <= high
     else:
         assert attrs["events"] == []
@@ -124,11 +126,11 @@ def test_locking_needs_the_pins_over_the_entries(sim_cfg):
     assert task.stage == 0 and task.score == 0.0
 
 
-@pytest.mark.parametrize("name", ["locking", "adjustment"])
+@pytest.mark.parametrize("name", list(SETTINGS))
 def test_the_expert_approaches_at_its_speed(episodes, sim_cfg, name):
-    """Its demos close the gap to the socket (the fixture) over many frames, each action pointing
-    at the goal, rather than in one jump: the first command is one speed step, and no action of
-    the first second moves a centimetre sideways."""
+    """Its demos close the gap to the objects over many frames, each action pointing at the goal,
+    rather than in one jump: the first command is one speed step, and no action of the first
+    second moves a centimetre sideways."""
     spec = load_task_spec(name)
     action = episodes[name].arrays["action"]
     per_frame = spec["expert"]["approach_speed"] / sim_cfg["rates"]["frame_hz"]
@@ -176,3 +178,31 @@ def test_a_tilted_tube_does_not_go_in(sim_cfg):
         if -frame.wrench[:, 2].mean() > 5.0:
             break
     assert task.stage == 0 and not task.inserted()
+
+
+@pytest.mark.parametrize("name", SETTINGS)
+def test_the_start_pose_tells_nothing_of_the_objects(sim_cfg, name):
+    """Task suite v2: every episode starts near the home pose, within the start jitter, wherever
+    the objects stand; the objects move further than that between seeds, so a blind replay of
+    one demo misses them."""
+    starts, objects = [], []
+    for seed in (0, 1, 2, 3):
+        task, cell, loop = start_episode(sim_cfg, name, seed)
+        starts.append(cell.tcp_pose()[0])
+        objects.append(task.object_poses()[0, :2])
+    home = np.array([0.40, 0.0])
+    assert np.abs(np.array(starts)[:, :2] - home).max() < 0.021
+    spread = np.ptp(np.array(objects), axis=0)
+    assert spread.max() > 0.03
+
+
+@pytest.mark.parametrize("name", SETTINGS)
+def test_holding_still_does_not_succeed(sim_cfg, name):
+    """The zero reference (hold the pose) scores nothing on two bench seeds: no setting is
+    solved by standing still."""
+    from tfs_cli.bench.rollout import run_trials
+    from tfs_cli.policies.reference import ZeroPolicy
+
+    outcomes = []
+    run_trials(ZeroPolicy(), load_task_spec(name), sim_cfg, [(0, 100000), (1, 100001)], outcomes.append)
+    assert len(outcomes) == 2 and all(o.score == 0.0 and not o.success for o in outcomes)

@@ -1,5 +1,5 @@
-"""Pieces every scripted demonstrator uses: a delayed view of the scene, the tared wrist force,
-a speed-limited approach, and a touch-driven hole search."""
+"""Pieces every scripted demonstrator uses: a delayed view of the scene with the episode's
+estimate error, the tared wrist force, a speed-limited approach, and a touch-driven hole search."""
 
 from __future__ import annotations
 
@@ -8,7 +8,9 @@ from typing import Any
 
 import numpy as np
 
+from tfs_cli.sim.controller import rotation_error
 from tfs_cli.sim.loop import Frame
+from tfs_cli.sim.spatial import rotation_matrix
 
 
 class DelayedView:
@@ -24,6 +26,21 @@ class DelayedView:
         value = self.seen[0]
         self.seen.append(self.read())
         return value
+
+
+class EstimateError:
+    """A demonstrator's visual estimate error of an object's pose, drawn once per episode from the
+    task's stream: a horizontal offset uniform in a disc of radius `position` (m) and a yaw error
+    uniform in ±`yaw` (deg), as a teleoperator's eye misjudges a few millimetres and degrees.
+    `cfg` is the expert's `perception` mapping; the error is recorded in the episode."""
+
+    def __init__(self, cfg: dict, rng: np.random.Generator):
+        angle, radius = rng.uniform(0, 2 * np.pi), cfg["position"] * np.sqrt(rng.random())
+        self.offset = np.array([radius * np.cos(angle), radius * np.sin(angle), 0.0])
+        self.yaw = float(np.deg2rad(rng.uniform(-cfg["yaw"], cfg["yaw"])))
+
+    def as_dict(self, prefix: str = "") -> dict[str, float | list[float]]:
+        return {f"{prefix}position_m": [float(v) for v in self.offset], f"{prefix}yaw_deg": float(np.rad2deg(self.yaw))}
 
 
 class TaredForce:
@@ -60,6 +77,25 @@ class Approach:
 
     def reached(self, goal: np.ndarray, tolerance: float = 1e-4) -> bool:
         return float(np.linalg.norm(np.asarray(goal, float) - self.position)) <= tolerance
+
+
+class PoseApproach(Approach):
+    """`Approach` for a whole pose: the position at no more than `speed` (m/s), the rotation at
+    no more than `turn_speed` (rad/s) along the geodesic."""
+
+    def __init__(self, start: np.ndarray, start_rot: np.ndarray, speed: float, turn_speed: float, dt: float):
+        super().__init__(start, speed, dt)
+        self.rotation, self.turn_step = np.asarray(start_rot, float).copy(), turn_speed * dt
+
+    def step_pose(self, goal: np.ndarray, goal_rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Advance one frame toward the goal pose; the new commanded (position, rotation)."""
+        turn = rotation_error(self.rotation, goal_rot)
+        angle = float(np.linalg.norm(turn))
+        self.rotation = rotation_matrix(turn * min(1.0, self.turn_step / max(angle, 1e-12))) @ self.rotation
+        return self.step(goal), self.rotation.copy()
+
+    def reached_pose(self, goal: np.ndarray, goal_rot: np.ndarray, tolerance: float = 1e-4) -> bool:
+        return self.reached(goal, tolerance) and float(np.linalg.norm(rotation_error(self.rotation, goal_rot))) < 1e-3
 
 
 class HoleSearch:

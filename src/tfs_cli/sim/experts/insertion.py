@@ -1,7 +1,7 @@
 """Scripted demonstrator for Wire Insertion.
 
 Its estimate of the hole is the true (delayed) position plus a random error of up to
-`perception_error`, so it finds the hole by touch (`HoleSearch`): approach 1 cm above the
+`perception.position` (`EstimateError`), so it finds the hole by touch (`HoleSearch`): approach 1 cm above the
 estimate at `approach_speed` and hold there one second, descend until the wire pushes back,
 spiral around the estimate under light force until it sees the tip drop below the rim
 (privileged), push to full depth, hold.
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from tfs_cli.sim.actions import tcp_pose
-from tfs_cli.sim.experts.common import Approach, DelayedView, HoleSearch, TaredForce
+from tfs_cli.sim.experts.common import Approach, DelayedView, EstimateError, HoleSearch, TaredForce
 from tfs_cli.sim.loop import Frame
 from tfs_cli.sim.tasks.insertion import Insertion
 
@@ -24,8 +24,8 @@ class InsertionExpert:
         self.task, self.cfg, self.dt = task, task.params["expert"], 1.0 / frame_hz
         self.view = DelayedView(task.rim, self.cfg["reaction_delay"], frame_hz)
         self.force = TaredForce()
-        angle = task.rng.uniform(0, 2 * np.pi)
-        self.error = self.cfg["perception_error"] * np.sqrt(task.rng.random()) * np.array([np.cos(angle), np.sin(angle)])
+        estimate = EstimateError(self.cfg["perception"], task.rng)
+        self.error, self.estimate_error = estimate.offset[:2], estimate.as_dict()
         self.search = HoleSearch(self.cfg, self.dt, height=0.01)
         self.phase, self.timer = "approach", 0
         self.approach: Approach | None = None

@@ -1,8 +1,11 @@
 """Scripted demonstrator for Card Swiping: the sweep expert along the reader's slot.
 
-It tracks the reader's pose (delayed), keeps the card along the slot, presses its lower edge
+It tracks the reader's pose (delayed, with the episode's estimate error in position and yaw),
+keeps the card along the slot, presses its lower edge
 lightly onto the slot floor, and sweeps a little past both ends because the card lags its
-target by the drag over the arm's stiffness.
+target by the drag over the arm's stiffness. A card that lands on a wall's top (the touch comes
+more than half the slot's depth early) is lifted and set down again beside the estimate, a
+step further out each time, until it drops in; the chamfered rim guides it the last millimetre.
 """
 
 from __future__ import annotations
@@ -21,8 +24,15 @@ class SwipingExpert(SweepExpert):
     overshoot = 0.008
     lift_to = -0.03
 
+    def __init__(self, task: Swiping, frame_hz: int = 30):
+        self.miss_depth = -task.params["reader"]["slot_depth"] / 2
+        super().__init__(task, frame_hz)
+
     def view(self) -> tuple[np.ndarray, float]:
-        return self.task.reader_pose()
+        origin, yaw = self.task.reader_pose()
+        return origin + self.estimate.offset, yaw + self.estimate.yaw
 
     def pose(self, s: float, depth: float, view: tuple[np.ndarray, float]) -> tuple[np.ndarray, np.ndarray]:
-        return self.task.card_along(s, -depth, view)
+        origin, yaw = view
+        across = np.array([-np.sin(yaw), np.cos(yaw), 0.0]) * self.lateral
+        return self.task.card_along(s, -depth, (origin + across, yaw))

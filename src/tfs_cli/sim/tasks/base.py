@@ -115,6 +115,13 @@ def place_in_grasp(loop: EpisodeLoop, body: str, half_thickness: float, below_tc
     mujoco.mj_forward(m, d)
 
 
+def home_start(loop: EpisodeLoop, start: dict) -> np.ndarray:
+    """The TCP start position (3,) m: the home pose's plus this episode's offsets `dx, dy, dz` (m).
+    It is drawn independently of where the objects are, so the start pose tells a policy nothing
+    about them (task suite v2: a start relative to the objects let blind replay succeed)."""
+    return loop.cell.tcp_pose()[0] + np.array([start["dx"], start["dy"], start["dz"]])
+
+
 def settle_to(loop: EpisodeLoop, pos: np.ndarray, rot: np.ndarray, frames: int = 45) -> None:
     """Unrecorded lead-in: let the grasp settle, move to the start pose, restart the clock at 0."""
     start_pos, start_rot = loop.cell.tcp_pose()

@@ -2,7 +2,7 @@
 
 The wire is a 1-D flexcomp (vertices joined by elastic edges) whose first two vertices are
 pinned inside a rigid ferrule the gripper holds; the rest bends under contact. The socket is a
-block built from four boxes around a square hole with a floor. Success (score 1) when the
+block of four walls around a square hole with a floor, the rim chamfered (`socket.chamfer`). Success (score 1) when the
 wire's last vertex is at least `insertion_depth` below the rim inside the hole. The flex
 needs MuJoCo's `discrete` integrator, which this task sets (the cell behaves the same under
 it: the probe passes unchanged).
@@ -14,7 +14,8 @@ import mujoco
 import numpy as np
 
 from tfs_cli.sim.loop import EpisodeLoop
-from tfs_cli.sim.tasks.base import Task, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.base import Task, home_start, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.chamfer import square_hole
 
 BOX = mujoco.mjtGeom.mjGEOM_BOX
 
@@ -27,7 +28,6 @@ class Insertion(Task):
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_DISCRETE
         block = spec.worldbody.add_body(name="socket", pos=[sock["x"], sock["y"], 0.0])
         half, hole, height, depth = sock["half_size"], sock["hole"], sock["height"], sock["depth"]
-        side = (half - hole) / 2
         friction = [sock["friction"], 0.005, 0.0001]
         colour = [0.35, 0.4, 0.5, 1]
         # stiff contacts: the wire's vertex bodies weigh half a gram, and MuJoCo's soft contacts
@@ -35,12 +35,7 @@ class Insertion(Task):
         hard = {"solref": [0.0034, 1.0], "solimp": [0.99, 0.999, 0.0005, 0.5, 2.0]}
         block.add_geom(name="socket_base", type=BOX, size=[half, half, (height - depth) / 2],
                        pos=[0, 0, (height - depth) / 2], friction=friction, rgba=colour, **hard)
-        wall_z, wall_h = height - depth / 2, depth / 2
-        for name, pos, size in (("socket_left", [0, hole + side, wall_z], [half, side, wall_h]),
-                                ("socket_right", [0, -hole - side, wall_z], [half, side, wall_h]),
-                                ("socket_front", [hole + side, 0, wall_z], [side, hole, wall_h]),
-                                ("socket_back", [-hole - side, 0, wall_z], [side, hole, wall_h])):
-            block.add_geom(name=name, type=BOX, size=size, pos=pos, friction=friction, rgba=colour, **hard)
+        square_hole(block, "socket", half, hole, height, depth, sock["chamfer"], friction=friction, rgba=colour, **hard)
         # no self-collision: a 4 cm wire cannot loop onto itself, and the stiff contacts MuJoCo finds
         # between the neighbouring elements of a bent wire made the solver diverge (mjWARN_BADQACC)
         length = (wire["vertices"] - 1) * wire["spacing"]
@@ -90,9 +85,7 @@ class Insertion(Task):
         self.home_rot = loop.cell.tcp_pose()[1]
         ferrule = self.params["ferrule"]
         place_in_grasp(loop, "wire/ferrule", ferrule["size"][1], ferrule["grasp_offset"], ferrule["grip_force"])
-        start = self.params["start"]
-        pos, rot = self.tool_pose(self.rim()[:2], 0.02)
-        settle_to(loop, pos + np.array([start["dx"], start["dy"], start["dz"]]), rot)
+        settle_to(loop, home_start(loop, self.params["start"]), self.home_rot)
 
     def after_frame(self, loop: EpisodeLoop) -> None:
         sock = self.params["socket"]

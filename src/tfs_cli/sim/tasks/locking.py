@@ -1,6 +1,7 @@
 """Bulb Insertion & Locking (`locking`).
 
-The socket is a ring of box segments on the table with two L-shaped slots (bayonet): a
+The socket is a ring of box segments on the table (its rim's inner edge chamfered) with two
+L-shaped slots (bayonet): a
 vertical channel from the rim down to a horizontal channel that runs `lock_angle` degrees
 around the ring and ends at a stop. The bulb's base carries two pins. Stage 1 (50%): both
 pins are in the horizontal channel's height band inside the ring. Stage 2 (100%): the bulb
@@ -15,7 +16,8 @@ import numpy as np
 
 from tfs_cli.sim.loop import EpisodeLoop
 from tfs_cli.sim.spatial import mat_to_quat
-from tfs_cli.sim.tasks.base import TwoStageTask, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.base import TwoStageTask, home_start, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.chamfer import chamfered_wall
 
 BOX, CYLINDER = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER
 
@@ -55,6 +57,11 @@ class Locking(TwoStageTask):
             for i in range(n):
                 angle = (i + 0.5) * step
                 if not solid(angle):
+                    continue
+                if layer == len(layers) - 1:          # the rim: its inner edge chamfered
+                    edge = [sock["inner_radius"] * np.cos(angle), sock["inner_radius"] * np.sin(angle), z1]
+                    chamfered_wall(socket, f"wall{layer}_{i}", np.array(edge), angle - np.pi / 2, 2 * half_t, sock["wall"],
+                                   z1 - z0, sock["chamfer"], rgba=[0.55, 0.55, 0.6, 1], friction=friction)
                     continue
                 socket.add_geom(name=f"wall{layer}_{i}", type=BOX, size=[sock["wall"] / 2, half_t, (z1 - z0) / 2],
                                 pos=[radius * np.cos(angle), radius * np.sin(angle), (z0 + z1) / 2],
@@ -141,9 +148,7 @@ class Locking(TwoStageTask):
         self.home_rot = loop.cell.tcp_pose()[1]
         bulb = self.params["bulb"]
         place_in_grasp(loop, "bulb", bulb["cap"][1], bulb["grasp_offset"], bulb["grip_force"])
-        start = self.params["start"]
-        pos, rot = self.bulb_pose(0.0, 0.03)
-        settle_to(loop, pos + np.array([start["dx"], start["dy"], start["dz"]]), rot)
+        settle_to(loop, home_start(loop, self.params["start"]), self.home_rot)
 
     def after_frame(self, loop: EpisodeLoop) -> None:
         twist, in_band = self.pin_state()

@@ -1,6 +1,7 @@
 """Card Swiping (`swiping`) and its angle perturbation (`swiping_p`).
 
-The reader is a base block with a slot between two walls along its local x axis, on a servoed
+The reader is a base block with a slot between two walls along its local x axis (their inner
+top edges chamfered: the flared entry real readers have), on a servoed
 vertical hinge (yaw). The card is held by its upper part between the pads. The path
 coordinate is the card centre's position along the slot, s ∈ [0, L − card length], so that
 s = 0 and s = end keep the whole card inside the slot. A bin counts when the card centre
@@ -14,7 +15,8 @@ import mujoco
 import numpy as np
 
 from tfs_cli.sim.loop import EpisodeLoop
-from tfs_cli.sim.tasks.base import Event, Task, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.base import Event, Task, home_start, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.chamfer import chamfered_wall
 from tfs_cli.sim.tasks.coverage import PathCoverage
 
 BOX = mujoco.mjtGeom.mjGEOM_BOX
@@ -40,9 +42,8 @@ class Swiping(Task):
         reader.add_geom(name="reader_base", type=BOX, size=[length / 2 + 0.01, base_half_w, base_h / 2],
                         pos=[0, 0, base_h / 2], mass=1.0, rgba=[0.25, 0.27, 0.32, 1], friction=friction)
         for side, name in ((1, "wall_left"), (-1, "wall_right")):
-            reader.add_geom(name=name, type=BOX, size=[length / 2, wall / 2, depth / 2], friction=friction,
-                            pos=[0, side * (width + wall) / 2, base_h + depth / 2], mass=0.2,
-                            rgba=[0.35, 0.38, 0.45, 1])
+            chamfered_wall(reader, name, np.array([0.0, side * width / 2, base_h + depth]), 0.0 if side > 0 else np.pi,
+                           length, wall, depth, r["chamfer"], friction=friction, mass=0.1, rgba=[0.35, 0.38, 0.45, 1])
         reader.add_geom(name="read_head", type=BOX, contype=0, conaffinity=0, size=[0.006, 0.0015, 0.003],
                         pos=[0, width / 2 + 0.0015, base_h + depth / 2], rgba=[0.9, 0.3, 0.2, 1], mass=0.0)
         actuator = spec.add_actuator(name="reader_yaw", target="reader_yaw", trntype=mujoco.mjtTrn.mjTRN_JOINT)
@@ -108,9 +109,7 @@ class Swiping(Task):
         self.home_rot = loop.cell.tcp_pose()[1]
         card = self.params["card"]
         place_in_grasp(loop, "card", card["size"][1], card["grasp_offset"], card["grip_force"])
-        start = self.params["start"]
-        pos, rot = self.card_along(0.0, 0.02)
-        settle_to(loop, pos + np.array([start["dx"], start["dy"], start["dz"]]), rot)
+        settle_to(loop, home_start(loop, self.params["start"]), self.home_rot)
         pert = self.params.get("perturbation")
         self.perturb_progress = pert["at_progress"] if pert else None
         if pert:
@@ -121,7 +120,7 @@ class Swiping(Task):
         if self.perturb_progress is None:
             return
         t, pert = loop.cell.data.time, self.params["perturbation"]
-        if not self.events and self.coverage.score >= self.perturb_progress:
+        if not self.events and self.coverage.score >= self.perturb_progress and self.seated:   # mid-contact
             self.events.append(Event("angle", float(t), float(np.rad2deg(self.perturb_by))))
         if self.events:
             frac = min(1.0, (t - self.events[0].time) / pert["duration"])

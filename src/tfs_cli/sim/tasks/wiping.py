@@ -18,7 +18,7 @@ import numpy as np
 
 from tfs_cli.sim.loop import EpisodeLoop
 from tfs_cli.sim.spatial import mat_to_quat
-from tfs_cli.sim.tasks.base import Event, Task, place_in_grasp, settle_to
+from tfs_cli.sim.tasks.base import Event, Task, home_start, place_in_grasp, settle_to
 from tfs_cli.sim.tasks.coverage import PathCoverage
 
 BOX, CYLINDER = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER
@@ -98,25 +98,24 @@ class Wiping(Task):
         self.home_rot = loop.cell.tcp_pose()[1]
         tool = self.params["tool"]
         place_in_grasp(loop, "tool", tool["handle"][1], tool["grasp_offset"], tool["grip_force"])
-        start = self.params["start"]
-        pos, rot = self.tool_pose(-self.half_angle, -0.0)
-        pos = pos + np.array([start["dx"], start["dy"], start["dz"]])
-        settle_to(loop, pos, rot)
+        settle_to(loop, home_start(loop, self.params["start"]), rot_x(-self.half_angle) @ self.home_rot)
         self._schedule()
 
     def _schedule(self) -> None:
-        self.perturb_at: float | None = None
+        self.perturb_progress: float | None = None
         pert = self.params.get("perturbation")
         if pert:
-            self.perturb_at = pert["window"]
+            self.perturb_progress = pert["at_progress"]
             sign = 1.0 if self.rng.random() < 0.5 else -1.0
             self.perturb_by = sign * pert["magnitude"]
 
     def before_frame(self, loop: EpisodeLoop) -> None:
-        if self.perturb_at is None:
+        """The perturbation starts once the wipe has covered `at_progress` of the arc, so it
+        always hits an established sponge–vase contact."""
+        if self.perturb_progress is None:
             return
         t, pert = loop.cell.data.time, self.params["perturbation"]
-        if t >= self.perturb_at and not self.events:
+        if not self.events and self.coverage.score >= self.perturb_progress and self.contact_force > 0:
             self.events.append(Event("height", float(t), float(self.perturb_by)))
         if self.events:
             frac = min(1.0, (t - self.events[0].time) / pert["duration"])
