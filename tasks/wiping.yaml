@@ -9,8 +9,8 @@ horizon_s: 24.0
 vase:
   radius: {uniform: [0.08, 0.13]}          # the vase body is a horizontal cylinder (axis along x);
   length: 0.16                             # its top is 16-26 cm above the table
-  x: {uniform: [0.40, 0.50]}               # task suite v2: placed anywhere in a 10 x 16 cm patch
-  y: {uniform: [-0.08, 0.08]}
+  x: {uniform: [0.40, 0.50]}               # task suite v2: placed anywhere in a 10 x 20 cm patch
+  y: {uniform: [-0.10, 0.10]}
   mass: 1.5
   friction: 0.6
 path:

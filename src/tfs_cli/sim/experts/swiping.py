@@ -21,7 +21,7 @@ class SwipingExpert(SweepExpert):
     start_depth = -0.02
     descend_speed = 0.015
     touch_force = 0.8
-    overshoot = 0.008
+    overshoot = 0.016         # m: the card lags its target by the drag, and the estimate is off along the slot
     lift_to = -0.03
 
     def __init__(self, task: Swiping, frame_hz: int = 30):
