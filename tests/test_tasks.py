@@ -144,26 +144,44 @@ def test_primitives_cover_all_three_and_label_them():
     assert drawn == {"press", "twist", "slide"}
 
 
+def _push_wire(sim_cfg, spec: dict, offset: float) -> tuple[bool, float]:
+    """Move the wire over the hole (offset `offset` m in x), then push straight down until the
+    wrist feels 2.5 N: (inserted, tip height above the rim in m)."""
+    task = make_task(spec, 1)
+    cell = Cell.build(sim_cfg, task.add_objects)
+    task.bind(cell)
+    loop = EpisodeLoop(cell, sim_cfg, seed=1)
+    task.reset(loop)
+    xy = task.rim()[:2] + np.array([offset, 0.0])
+    start, (above, rot) = cell.tcp_pose()[0], task.tool_pose(xy, 0.01)
+    for fraction in np.linspace(0.0, 1.0, 120):
+        loop.observe()
+        loop.advance(start + fraction * (above - start), rot, 0.0)
+    for height in np.linspace(0.01, -0.02, 150):
+        loop.observe()
+        frame = loop.advance(*task.tool_pose(xy, height), 0.0)
+        task.after_frame(loop)
+        if -frame.wrench[:, 2].mean() > 2.5:               # a force-limited push
+            break
+    return task.inserted, float(task.tip()[2] - task.rim()[2])
+
+
 def test_wire_insertion_is_contact_constrained(sim_cfg):
-    """Straight down on the hole the wire goes in; 3 mm off, pressing to 2 N, it rests on the rim
-    (it does not sink into the block) and the trial fails."""
-    results = {}
-    for offset in (0.0, 0.003):
-        task = make_task(load_task_spec("insertion"), 1)
-        cell = Cell.build(sim_cfg, task.add_objects)
-        task.bind(cell)
-        loop = EpisodeLoop(cell, sim_cfg, seed=1)
-        task.reset(loop)
-        xy = task.rim()[:2] + np.array([offset, 0.0])
-        for height in np.linspace(0.01, -0.02, 150):
-            loop.observe()
-            frame = loop.advance(*task.tool_pose(xy, height), 0.0)
-            task.after_frame(loop)
-            if -frame.wrench[:, 2].mean() > 2.5:               # a force-limited push
-                break
-        results[offset] = (task.inserted, task.tip()[2] - task.rim()[2])
-    assert results[0.0][0] and not results[0.003][0]
-    assert results[0.003][1] > 0.0                            # the tip stays above the rim
+    """Straight down on the hole the wire goes in; 3.5 mm off, pressing to 2.5 N, it rests on the
+    rim (it does not sink into the block) and the trial fails."""
+    spec = load_task_spec("insertion")
+    assert _push_wire(sim_cfg, spec, 0.0)[0]
+    inserted, height = _push_wire(sim_cfg, spec, 0.0035)
+    assert not inserted and height > 0.0                    # the tip stays above the rim
+
+
+def test_the_chamfer_guides_the_wire_in(sim_cfg):
+    """Parts as manufactured: 2 mm off (the tip over the rim's edge, on the 1 mm lead-in) the
+    chamfered rim turns the push into the hole; a sharp rim stops it."""
+    spec = load_task_spec("insertion")
+    assert spec["socket"]["chamfer"] == 0.001 and _push_wire(sim_cfg, spec, 0.002)[0]
+    spec["socket"]["chamfer"] = 0.0
+    assert not _push_wire(sim_cfg, spec, 0.002)[0]
 
 
 def test_a_tilted_tube_does_not_go_in(sim_cfg):

@@ -6,7 +6,8 @@ is the arc of its top from −θ to +θ about the vertical, across the robot's r
 about world x, which the arm's base joint serves well; tilting about y near the far end of
 the arc drove the arm into its elbow singularity); its coordinate is the arc length
 s = R (φ + θ), with φ the angle of the sponge's contact point from the top (positive toward −y). A bin of the path is wiped when the sponge
-crosses it with a sponge–vase normal force inside `scoring.force_band`. Because the arc drops
+crosses it on the marked strip (the contact point within `path.width` / 2 of the path along the
+vase's axis) with a sponge–vase normal force inside `scoring.force_band`. Because the arc drops
 R(1 − cos θ) (≈ 1.7 cm) from its top to its ends, a wipe at fixed height loses contact or
 presses far out of the band: contact has to be regulated.
 """
@@ -50,7 +51,7 @@ class Wiping(Task):
         half = np.deg2rad(self.params["path"]["half_angle"])
         for i, phi in enumerate(np.linspace(-half, half, MARKS)):
             platform.add_geom(name=f"mark{i}", type=BOX, contype=0, conaffinity=0, group=0,
-                              size=[0.004, radius * half / MARKS, 0.0005], rgba=[0.95, 0.75, 0.1, 1],
+                              size=[self.params["path"]["width"] / 2, radius * half / MARKS, 0.0005], rgba=[0.95, 0.75, 0.1, 1],
                               pos=radius * arc_normal(phi), quat=mat_to_quat(rot_x(phi)), mass=0.0)
         actuator = spec.add_actuator(name="platform", target="platform", trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_position(kp=50000.0, kv=3000.0)
@@ -122,10 +123,11 @@ class Wiping(Task):
             loop.cell.data.ctrl[self.platform_act] = frac * self.perturb_by
 
     def after_frame(self, loop: EpisodeLoop) -> None:
-        force, phi = self._sponge_contact()
+        force, phi, along = self._sponge_contact()
         self.contact_force = force
         lo, hi = self.params["scoring"]["force_band"]
-        in_band = phi is not None and lo <= force <= hi
+        on_path = abs(along) <= self.params["path"]["width"] / 2
+        in_band = phi is not None and on_path and lo <= force <= hi
         s = None if phi is None else self.radius * (phi + self.half_angle)
         self.coverage.update(s, in_band)
         self._track_recovery(loop.cell.data.time, in_band)
@@ -141,8 +143,9 @@ class Wiping(Task):
         if t - self._band_since >= pert["stable_contact"]:
             event.recovery_time = float(self._band_since - event.time)
 
-    def _sponge_contact(self) -> tuple[float, float | None]:
-        """Total sponge–vase normal force (N) and the force-weighted contact angle φ (rad)."""
+    def _sponge_contact(self) -> tuple[float, float | None, float]:
+        """Total sponge–vase normal force (N), the force-weighted contact angle φ (rad) and the
+        contact point's distance (m) along the vase's axis from the marked path."""
         m, d = self.cell.model, self.cell.data
         total, weighted, f6 = 0.0, np.zeros(3), np.zeros(6)
         for i in range(d.ncon):
@@ -153,9 +156,9 @@ class Wiping(Task):
             total += f6[0]
             weighted += f6[0] * con.pos
         if total <= 1e-6:
-            return 0.0, None
+            return 0.0, None, 0.0
         rel = weighted / total - self.vase_centre()
-        return float(total), float(np.arctan2(-rel[1], rel[2]))
+        return float(total), float(np.arctan2(-rel[1], rel[2])), float(rel[0])
 
     @property
     def score(self) -> float:
