@@ -32,7 +32,7 @@ rack:
   insertion_depth: 0.015
   friction: 0.3
 start:                               # TCP offset from the home pose, independent of fixture and rack
-  dx: {uniform: [-0.02, 0.02]}
+  dx: {uniform: [0.06, 0.10]}
   dy: {uniform: [-0.02, 0.02]}
   dz: {uniform: [-0.04, 0.0]}
 scoring:

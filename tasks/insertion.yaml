@@ -32,7 +32,7 @@ ferrule:
   mass: 0.01
   grip_force: 30.0
 start:                              # TCP offset from the home pose, independent of the socket
-  dx: {uniform: [-0.02, 0.02]}
+  dx: {uniform: [0.06, 0.10]}
   dy: {uniform: [-0.02, 0.02]}
   dz: {uniform: [-0.04, 0.0]}
 scoring:

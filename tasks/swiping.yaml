@@ -22,7 +22,7 @@ card:
   mass: 0.006
   grip_force: 25.0
 start:                            # TCP offset from the home pose, independent of the reader
-  dx: {uniform: [-0.02, 0.02]}
+  dx: {uniform: [0.06, 0.10]}
   dy: {uniform: [-0.02, 0.02]}
   dz: {uniform: [-0.04, 0.0]}
 scoring:

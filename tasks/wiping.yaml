@@ -24,8 +24,8 @@ tool:
   mass: 0.06
   sponge_solref: [-400.0, -30.0]  # a soft sponge (direct stiffness, damping)
   grip_force: 45.0
-start:                              # TCP offset from the home pose (independent of the vase), the
-  dx: {uniform: [-0.02, 0.02]}      # tool tilted as at the arc's start
+start:                              # TCP offset from the home pose (independent of the vase)
+  dx: {uniform: [0.06, 0.10]}
   dy: {uniform: [-0.02, 0.02]}
   dz: {uniform: [0.0, 0.03]}
 scoring:

@@ -198,20 +198,37 @@ def test_a_tilted_tube_does_not_go_in(sim_cfg):
     assert task.stage == 0 and not task.inserted()
 
 
+def _in_wrist_view(cell, point: np.ndarray) -> tuple[float, float]:
+    """Where `point` (3,) m projects in the wrist image: (u, v), both within ±0.5 when seen."""
+    m, d = cell.model, cell.data
+    camera = m.camera("gripper/wrist").id
+    local = d.cam_xmat[camera].reshape(3, 3).T @ (point - d.cam_xpos[camera])
+    focal = 0.5 / np.tan(np.deg2rad(m.cam_fovy[camera]) / 2)
+    return local[0] / -local[2] * focal, local[1] / -local[2] * focal
+
+
 @pytest.mark.parametrize("name", SETTINGS)
 def test_the_start_pose_tells_nothing_of_the_objects(sim_cfg, name):
-    """Task suite v2: every episode starts near the home pose, within the start jitter, wherever
-    the objects stand; the objects move further than that between seeds, so a blind replay of
-    one demo misses them."""
-    starts, objects = [], []
-    for seed in (0, 1, 2, 3):
+    """Task suite v2: every episode starts at the home pose plus the start jitter, wherever the
+    objects stand; the objects move further than that between seeds, so a blind replay of one
+    demo misses them, yet the wrist camera sees every object at frame 0."""
+    spec = load_task_spec(name)
+    home = np.array([0.40, 0.0, 0.33])
+    low = home + [spec["start"][k]["uniform"][0] for k in ("dx", "dy", "dz")]
+    high = home + [spec["start"][k]["uniform"][1] for k in ("dx", "dy", "dz")]
+    objects = []
+    for seed in range(6):
         task, cell, loop = start_episode(sim_cfg, name, seed)
-        starts.append(cell.tcp_pose()[0])
-        objects.append(task.object_poses()[0, :2])
-    home = np.array([0.40, 0.0])
-    assert np.abs(np.array(starts)[:, :2] - home).max() < 0.021
-    spread = np.ptp(np.array(objects), axis=0)
-    assert spread.max() > 0.03
+        assert np.all(cell.tcp_pose()[0] >= low - 0.002) and np.all(cell.tcp_pose()[0] <= high + 0.002)
+        poses = task.object_poses()
+        targets = [poses[0, :3]] + ([poses[2, :3]] if name.startswith("adjustment") else [])   # + the fixture
+        if name.startswith("wiping"):
+            targets = [poses[0, :3] + [0.0, 0.0, task.radius]]                               # the vase's top
+        for point in targets:
+            u, v = _in_wrist_view(cell, point)
+            assert abs(u) < 0.5 and abs(v) < 0.5, (seed, point, u, v)
+        objects.append(poses[0, :2])
+    assert np.ptp(np.array(objects), axis=0).max() > 0.03
 
 
 @pytest.mark.parametrize("name", SETTINGS)

@@ -99,7 +99,7 @@ class Wiping(Task):
         self.home_rot = loop.cell.tcp_pose()[1]
         tool = self.params["tool"]
         place_in_grasp(loop, "tool", tool["handle"][1], tool["grasp_offset"], tool["grip_force"])
-        settle_to(loop, home_start(loop, self.params["start"]), rot_x(-self.half_angle) @ self.home_rot)
+        settle_to(loop, home_start(loop, self.params["start"]), self.home_rot)
         self._schedule()
 
     def _schedule(self) -> None:
