@@ -73,6 +73,7 @@ bench-references: install
 	$(BIN)/tfs bench --methods expert,zero,mean,replay --tasks all --trials 20 --runs out/refs/runs --out out/refs/results \
 	  --workers 2
 	$(BIN)/tfs report out/refs/results --format markdown
+	$(BIN)/tfs report out/refs/results --format markdown --metric success
 
 # regenerate every picture in docs/img
 docs-figures: install

@@ -7,7 +7,8 @@ grip (a wider width command: the gripper's position servo then squeezes about `a
 and pushes the end against the fixture so the tube turns between the pads; when the tube is upright it closes the grip again
 and holds still. If it sees the fixture move (more than `replan_shift`: the perturbation of
 `adjustment_p`) before the tube is upright, it grips and sets the push up again beside the
-fixture's new place. Stage 2: it lifts, carries the tube's end over the rack's hole (seen with a
+fixture's new place; if the tube is upright already, it keeps it so and regrips. A push stops
+when the tube is upright or has turned past it. Stage 2: it lifts, carries the tube's end over the rack's hole (seen with a
 reaction delay) at `approach_speed`, turned to the hole's yaw, finds the hole by touch (`HoleSearch`), pushes in,
 lets go, lifts away.
 """
@@ -75,10 +76,14 @@ class AdjustmentExpert:
         force = self.force(frame)
         self.timer += 1
         rot = task.tcp_for_end(task.tube_end(), self.yaw)[1]
-        if self.phase in ("lower", "push") and self._fixture_moved(fixture):   # the contact is gone: set up again
-            self.phase, self.timer, self.goal, self.width = "lower", 0, None, 0.0
-            self.approach = Approach(self.target, cfg["approach_speed"], self.dt)
-            self.planned_on = None
+        upright = abs(task.tilt()) < np.deg2rad(task.params["scoring"]["upright_tolerance"])
+        if self.phase in ("lower", "push") and self._fixture_moved(fixture):   # the contact is gone
+            if self.phase == "push" and upright:           # the adjustment is done already: keep it
+                self.phase, self.timer, self.width = "regrip", 0, 0.0
+            else:                                          # set the push up again
+                self.phase, self.timer, self.goal, self.width = "lower", 0, None, 0.0
+                self.approach = Approach(self.target, cfg["approach_speed"], self.dt)
+                self.planned_on = None
         if self.phase in ("to_fixture", "lower"):          # above the fixture's side, then down beside it
             if self.approach is None:
                 self.approach = Approach(tcp_pose(frame.state)[0], cfg["approach_speed"], self.dt)
@@ -97,7 +102,8 @@ class AdjustmentExpert:
                 self.width = 2 * task.params["tube"]["radius"] - cfg["adjust_grip"] / GRIPPER_KP
         elif self.phase == "push":
             self.target = self.target + np.array([self.push_dir * cfg["push_speed"] * self.dt, 0, 0])
-            if abs(task.tilt()) < np.deg2rad(cfg["stop_tilt"]) or self.timer > 150:
+            overshot = task.tilt() * self.push_dir < 0            # turned past upright
+            if abs(task.tilt()) < np.deg2rad(cfg["stop_tilt"]) or overshot or self.timer > 150:
                 self.phase, self.timer, self.width = "regrip", 0, 0.0
         elif self.phase == "regrip":
             if self.timer > 25:
