@@ -47,6 +47,7 @@ class SweepExpert:
         self.direction = 1.0
         self.depth = self.start_depth
         self.lateral, self.retries = 0.0, 0       # m across the path from the estimate
+        self.touched_at = self.depth              # m: the depth of the last touch
         self.estimate = EstimateError(self.cfg["perception"], task.rng)
         self.estimate_error = self.estimate.as_dict()
         self.approach: PoseApproach | None = None
