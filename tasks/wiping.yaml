@@ -17,6 +17,7 @@ path:
   half_angle: 32.0              # the marked arc spans ±half_angle about the top
   bins: 40
   width: 0.02                   # m: the marked strip; wiping beside it along the vase does not count
+  offset: {uniform: [-0.05, 0.05]}   # m: the strip's middle along the vase's axis from its centre
 tool:
   handle: [0.020, 0.010, 0.030]   # half sizes of the grasped handle (x, y, z)
   sponge: [0.022, 0.016, 0.008]   # half sizes of the sponge under the handle

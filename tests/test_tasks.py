@@ -232,12 +232,16 @@ def test_the_start_pose_tells_nothing_of_the_objects(sim_cfg, name):
 
 
 @pytest.mark.parametrize("name", SETTINGS)
-def test_holding_still_does_not_succeed(sim_cfg, name):
-    """The zero reference (hold the pose) scores nothing on two bench seeds: no setting is
-    solved by standing still."""
+def test_the_expert_succeeds_and_holding_still_does_not(sim_cfg, name):
+    """On two bench seeds (besides the recorded seed 1 above) the scripted expert succeeds and
+    the zero reference (hold the pose) scores nothing: no setting is solved by standing still."""
+    from tfs_cli.bench.expert import ExpertPolicy
     from tfs_cli.bench.rollout import run_trials
     from tfs_cli.policies.reference import ZeroPolicy
 
-    outcomes = []
-    run_trials(ZeroPolicy(), load_task_spec(name), sim_cfg, [(0, 100000), (1, 100001)], outcomes.append)
-    assert len(outcomes) == 2 and all(o.score == 0.0 and not o.success for o in outcomes)
+    trials, spec = [(0, 100000), (1, 100001)], load_task_spec(name)
+    expert, zero = [], []
+    run_trials(ExpertPolicy(sim_cfg["rates"]["frame_hz"]), spec, sim_cfg, trials, expert.append)
+    run_trials(ZeroPolicy(), spec, sim_cfg, trials, zero.append)
+    assert len(expert) == 2 and all(o.success for o in expert), [(o.score, o.failure) for o in expert]
+    assert len(zero) == 2 and all(o.score == 0.0 and not o.success for o in zero)

@@ -7,7 +7,9 @@ about world x, which the arm's base joint serves well; tilting about y near the 
 the arc drove the arm into its elbow singularity); its coordinate is the arc length
 s = R (φ + θ), with φ the angle of the sponge's contact point from the top (positive toward −y). A bin of the path is wiped when the sponge
 crosses it on the marked strip (the contact point within `path.width` / 2 of the path along the
-vase's axis) with a sponge–vase normal force inside `scoring.force_band`. Because the arc drops
+vase's axis) with a sponge–vase normal force inside `scoring.force_band`. The strip sits
+`path.offset` m along the axis from the vase's middle, drawn per episode, so where to wipe has
+to be seen: the same stroke on a different vase misses the strip. Because the arc drops
 R(1 − cos θ) (≈ 1.7 cm) from its top to its ends, a wipe at fixed height loses contact or
 presses far out of the band: contact has to be regulated.
 """
@@ -48,11 +50,12 @@ class Wiping(Task):
                            damping=50.0)
         platform.add_geom(name="vase", type=CYLINDER, size=[radius, vase["length"] / 2, 0], quat=AXIS_X,
                           mass=vase["mass"], rgba=[0.72, 0.8, 0.9, 1], friction=[vase["friction"], 0.005, 0.0001])
-        half = np.deg2rad(self.params["path"]["half_angle"])
+        path = self.params["path"]
+        half, along = np.deg2rad(path["half_angle"]), np.array([path["offset"], 0.0, 0.0])
         for i, phi in enumerate(np.linspace(-half, half, MARKS)):
             platform.add_geom(name=f"mark{i}", type=BOX, contype=0, conaffinity=0, group=0,
-                              size=[self.params["path"]["width"] / 2, radius * half / MARKS, 0.0005], rgba=[0.95, 0.75, 0.1, 1],
-                              pos=radius * arc_normal(phi), quat=mat_to_quat(rot_x(phi)), mass=0.0)
+                              size=[path["width"] / 2, radius * half / MARKS, 0.0005], rgba=[0.95, 0.75, 0.1, 1],
+                              pos=along + radius * arc_normal(phi), quat=mat_to_quat(rot_x(phi)), mass=0.0)
         actuator = spec.add_actuator(name="platform", target="platform", trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_position(kp=50000.0, kv=3000.0)
         body = spec.worldbody.add_body(name="tool", pos=[0, 0, 0.6])
@@ -72,6 +75,7 @@ class Wiping(Task):
         self._object_ids = np.array([m.body("vase").id, m.body("tool").id])
         radius, half = self.params["vase"]["radius"], np.deg2rad(self.params["path"]["half_angle"])
         self.radius, self.half_angle = radius, half
+        self.strip_offset = np.array([self.params["path"]["offset"], 0.0, 0.0])
         self.coverage = PathCoverage(2 * radius * half, self.params["path"]["bins"])
         tool = self.params["tool"]
         self.tool_length = tool["grasp_offset"] + tool["handle"][2] + 2 * tool["sponge"][2]   # TCP → sponge face
@@ -83,10 +87,11 @@ class Wiping(Task):
         return self.cell.data.xpos[self.vase_body].copy()
 
     def surface(self, phi: float, centre: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Point (3,) m and outward normal (3,) of the arc at angle `phi` (rad) from the top."""
+        """Point (3,) m on the marked strip's middle line and outward normal (3,) of the arc at
+        angle `phi` (rad) from the top, for a vase centred at `centre` (default: where it is)."""
         centre = self.vase_centre() if centre is None else centre
         normal = arc_normal(phi)
-        return centre + self.radius * normal, normal
+        return centre + self.strip_offset + self.radius * normal, normal
 
     def tool_pose(self, phi: float, depth: float, centre: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """TCP target with the sponge normal to the arc at `phi`, pressed `depth` m into it."""
@@ -145,7 +150,7 @@ class Wiping(Task):
 
     def _sponge_contact(self) -> tuple[float, float | None, float]:
         """Total sponge–vase normal force (N), the force-weighted contact angle φ (rad) and the
-        contact point's distance (m) along the vase's axis from the marked path."""
+        contact point's distance (m) along the vase's axis from the marked strip's middle line."""
         m, d = self.cell.model, self.cell.data
         total, weighted, f6 = 0.0, np.zeros(3), np.zeros(6)
         for i in range(d.ncon):
@@ -158,7 +163,7 @@ class Wiping(Task):
         if total <= 1e-6:
             return 0.0, None, 0.0
         rel = weighted / total - self.vase_centre()
-        return float(total), float(np.arctan2(-rel[1], rel[2])), float(rel[0])
+        return float(total), float(np.arctan2(-rel[1], rel[2])), float(rel[0] - self.strip_offset[0])
 
     @property
     def score(self) -> float:
