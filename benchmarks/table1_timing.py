@@ -85,8 +85,8 @@ def main() -> None:
     print(f"{'method':<14}{'trials':>7}{'frames':>8}{'setup s':>9}{'sim s':>8}{'infer s':>9}  (CPU s per trial)")
     for method in TABLE_I_METHODS:
         m = per_method[method]
-        n = m["trials"]
-        print(f"{method:<14}{n:>7.0f}{m['frames'] / n:>8.0f}{m['setup_s'] / n:>9.2f}{m['sim_s'] / n:>8.2f}"
+        n = m["timed"]
+        print(f"{method:<14}{n:>7.0f}{m['frames'] / m['trials']:>8.0f}{m['setup_s'] / n:>9.2f}{m['sim_s'] / n:>8.2f}"
               f"{m['policy_s'] / n:>9.2f}")
     summary = {"wall_s": wall, "workers": args.workers, "trials": len(records), "command": command,
                "cells": origin, "per_method": {k: dict(v) for k, v in per_method.items()}}

@@ -1,6 +1,5 @@
 """Importing foreign HDF5 episodes by a mapping: resampling, validation, resume."""
 
-import shutil
 from pathlib import Path
 
 import h5py
@@ -80,4 +79,4 @@ def test_a_bad_mapping_is_one_line(tmp_path, capsys):
     bad.write_text(MAPPING.read_text().replace("ft/wrench", "ft/force_torque"))
     code, _, err = run(capsys, "convert", str(raw), "--from", "hdf5", "--map", str(bad), "--out", str(tmp_path / "o"))
     assert code == 2 and "has no 'ft/force_torque'" in err and len(err.strip().splitlines()) == 1
-    shutil.rmtree(tmp_path / "o", ignore_errors=True)
+    assert not (tmp_path / "o").exists()                       # nothing created by a failed import

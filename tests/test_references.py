@@ -29,6 +29,7 @@ BASE = 100000
 def store(tmp_path_factory, sim_cfg):
     """Three swiping and two swiping_p demos without RGB; one episode held out for validation."""
     from tfs_cli.data.episode import write_episode
+    from tfs_cli.data.manifest import Manifest
     from tfs_cli.sim.episode import Recorder
 
     root = tmp_path_factory.mktemp("references")
@@ -36,7 +37,7 @@ def store(tmp_path_factory, sim_cfg):
     for setting, seeds in (("swiping", range(3)), ("swiping_p", range(2))):
         folder = root / setting
         (folder / "episodes").mkdir(parents=True)
-        (folder / "dataset.json").write_text(json.dumps({"task": setting}))
+        Manifest(task=setting, setting="-", preset="test", rgb=False, base_seed=0, task_spec={}, sim={}).save(folder)
         recorder = Recorder(load_task_spec(setting), sim_cfg, rgb=False)
         for seed in seeds:
             write_episode(folder / "episodes" / f"episode_{seed:06d}.h5", recorder.record(seed))

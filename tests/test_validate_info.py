@@ -11,6 +11,7 @@ from tests.helpers import run
 from tests.test_episode_io import synthetic
 from tfs_cli.data.episode import write_episode
 from tfs_cli.data.info import dataset_info
+from tfs_cli.data.manifest import EpisodeEntry, Manifest
 from tfs_cli.data.validate import validate_file, validate_path
 
 
@@ -85,11 +86,16 @@ def test_manifest_mismatch_is_reported(tmp_path):
     folder = tmp_path / "d"
     (folder / "episodes").mkdir(parents=True)
     make_file(folder / "episodes" / "episode_000000.h5")
-    (folder / "dataset.json").write_text(json.dumps({"episodes": [{"file": "episodes/episode_000001.h5"}],
-                                                     "counts": {"episodes": 1}}))
+    manifest = Manifest(task="wiping", setting="-", preset="test", rgb=True, base_seed=0, task_spec={}, sim={},
+                        episodes=[EpisodeEntry("episodes/episode_000001.h5", 1, True, 1.0, 24, 0.8)])
+    manifest.save(folder)
     _, problems, _ = validate_path(folder)
     messages = " ".join(p.message for p in problems)
     assert "not on disk" in messages and "does not list episodes/episode_000000.h5" in messages
+    (folder / "dataset.json").write_text(json.dumps({"episodes": [{"file": "episodes/episode_000001.h5"}]}))
+    _, problems, _ = validate_path(folder)            # what every command refuses, validate reports
+    assert [p.message for p in problems] == ["not a valid dataset manifest (it lacks task, setting, preset, rgb, "
+                                             "base_seed, task_spec, sim)"]
 
 
 def test_info_streams_statistics_match_numpy(tmp_path):

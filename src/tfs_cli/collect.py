@@ -3,22 +3,33 @@
 Workers (processes, one renderer each) record episodes into hidden temporary files beside the
 final ones; the main process alone renames a finished file into place and rewrites the
 manifest right after, so at any instant the folder holds only complete episode files and a
-manifest that lists them (`reconcile` closes the microseconds between the two renames after
-a crash). Seeds are base_seed + k, k = 0, 1, ...; a seed is used once, whether its episode
-succeeded or not, so `--resume` continues without repeating one.
+manifest that lists them (`scan` closes the microseconds between the two renames after a
+crash). Seeds are base_seed + k, k = 0, 1, ...; a seed is used once, whether its episode
+succeeded or not, so `--resume` continues without repeating one. `--resume` is the one command
+that repairs a dataset folder: it removes the temporaries of a killed run and moves an episode
+file it cannot read into `quarantine/` (kept, never deleted), so that its seed is recorded again.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
-import tempfile
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 from tfs_cli.data.episode import write_episode
-from tfs_cli.data.manifest import EPISODES, MANIFEST, EpisodeEntry, Manifest, episode_name, reconcile
+from tfs_cli.data.manifest import (
+    EPISODES,
+    MANIFEST,
+    EpisodeEntry,
+    Manifest,
+    episode_name,
+    quarantine,
+    remove_temporaries,
+    scan,
+    warn,
+)
 from tfs_cli.data.schema import check_appendable
 from tfs_cli.errors import TfsError
 
@@ -32,7 +43,7 @@ class CollectPlan:
     preset: str
     out: Path
     episodes: int
-    base_seed: int = 0
+    base_seed: int | None = None          # None: 0 for a new dataset, the manifest's on resume
     workers: int = 1
     rgb: bool = True
     keep_failures: bool = False
@@ -50,12 +61,20 @@ def open_dataset(plan: CollectPlan) -> Manifest:
         if manifest.task != plan.spec["name"] or manifest.preset != plan.preset or manifest.rgb != plan.rgb:
             raise TfsError(f"{folder} holds {manifest.task!r} (preset {manifest.preset}, rgb {manifest.rgb}): "
                            "resume it with the same --task, --preset and rgb setting, or choose another --out")
+        if plan.base_seed not in (None, manifest.base_seed):
+            raise TfsError(f"--seed {plan.base_seed} differs from the first seed of {folder}, {manifest.base_seed}: "
+                           "drop --seed to resume (seeds continue from the dataset's), or choose another --out")
     else:
         if folder.exists() and any(folder.iterdir()):
             raise TfsError(f"{folder} exists and is not a tfs dataset: choose an empty or new --out")
         manifest = Manifest(task=plan.spec["name"], setting=plan.spec["setting"], preset=plan.preset, rgb=plan.rgb,
-                            base_seed=plan.base_seed, task_spec=plan.spec, sim=plan.sim_cfg)
-    manifest = reconcile(folder, manifest)
+                            base_seed=plan.base_seed or 0, task_spec=plan.spec, sim=plan.sim_cfg)
+    (folder / EPISODES).mkdir(parents=True, exist_ok=True)
+    remove_temporaries(folder)
+    manifest, unreadable = scan(folder, manifest)
+    for path, why in unreadable.items():
+        warn(f"{path} is not a readable episode ({why}): moved it to {quarantine(folder, path)} (kept); its seed "
+             "counts as unused again")
     manifest.save(folder)
     return manifest
 
@@ -85,8 +104,7 @@ def _init_worker(spec: dict, sim_cfg: dict, rgb: bool) -> None:
 def _record(args: tuple[int, str]) -> tuple[int, str, dict]:
     seed, folder = args
     episode = _recorder.record(seed)
-    fd, tmp = tempfile.mkstemp(prefix=f".{episode_name(seed)}.", suffix=".tmp", dir=folder)
-    os.close(fd)
+    tmp = str(Path(folder) / f".{episode_name(seed)}.{os.getpid()}.tmp")     # created with the umask's mode
     try:
         write_episode(tmp, episode)
     except BaseException:

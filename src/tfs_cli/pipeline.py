@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tfs_cli.bench.plan import plan_cells
+from tfs_cli.data.manifest import MANIFEST, Manifest
 
 WM_RUNS = {"wrench": "default", "none": "none", "state": "state", "rgb": "rgb"}
 RESULTS = Path("results/pipeline")
@@ -32,11 +33,9 @@ class Stage:
 
 
 def _dataset_complete(folder: Path, episodes: int) -> bool:
-    manifest = folder / "dataset.json"
-    if not manifest.exists():
+    if not (folder / MANIFEST).exists():
         return False
-    entries = json.loads(manifest.read_text()).get("episodes", [])
-    return sum(bool(e.get("success")) for e in entries) >= episodes
+    return sum(e.success for e in Manifest.load(folder).episodes) >= episodes
 
 
 def _run_complete(folder: Path, steps: int) -> bool:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from tfs_cli.bench.plan import BenchPlan, Job, policy_folder
 from tfs_cli.bench.records import VIDEOS, Outcome, cost_of, make_record
+from tfs_cli.errors import TfsError, file_error
 from tfs_cli.names import EXPERT, REFERENCES
 
 Emit = Callable[[dict, dict], None]        # (record, cost) of one trial
@@ -115,6 +116,14 @@ def write_trial_video(ctx: Context, job: Job, outcome: Outcome) -> None:
     path = ctx.out / VIDEOS / job.method / job.setting / f"trial_{outcome.trial:03d}.mp4"
     write_video(EpisodeFrames(outcome.episode), path, ctx.frame_hz)
     outcome.episode = None
+
+
+def user_error(exc: BaseException) -> TfsError | None:
+    """The one-line error a worker's exception stands for (a TfsError, a full disk or read-only
+    folder writing a video), or None: then the job failed outside its trials."""
+    if isinstance(exc, TfsError):
+        return exc
+    return file_error(exc) if isinstance(exc, OSError) else None
 
 
 def after_crash(ctx: Context, job: Job, recorded: set[int], reason: str) -> tuple[list[Job], list[tuple[dict, dict]]]:

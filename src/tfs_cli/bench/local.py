@@ -13,8 +13,8 @@ import traceback
 from collections import deque
 from multiprocessing.connection import wait
 
-from tfs_cli.bench.jobs import Context, Emit, Job, after_crash, run_job, setup_worker
-from tfs_cli.errors import TfsError
+from tfs_cli.bench.jobs import Context, Emit, Job, after_crash, run_job, setup_worker, user_error
+from tfs_cli.errors import TfsError, first_line
 
 
 def _serve(ctx: Context, conn) -> None:
@@ -23,8 +23,11 @@ def _serve(ctx: Context, conn) -> None:
     while (job := conn.recv()) is not None:
         try:
             run_job(ctx, job, lambda record, cost: conn.send(("record", record, cost)))
-        except Exception as exc:                         # outside any trial: the policy would not load
-            conn.send(("error", f"{type(exc).__name__}: {exc}", traceback.format_exc(limit=4)))
+        except Exception as exc:
+            if (error := user_error(exc)) is not None:    # a full disk writing a video: stop the bench
+                conn.send(("fatal", str(error), None))
+            else:                                        # outside any trial: the policy would not load
+                conn.send(("error", f"{type(exc).__name__}: {first_line(exc)}", traceback.format_exc(limit=4)))
         else:
             conn.send(("done", None, None))
 
@@ -103,6 +106,8 @@ def _handle(worker: _Worker, emit: Emit) -> None:
             emit(payload, extra)
         elif kind == "done":
             worker.job = None
+        elif kind == "fatal":
+            raise TfsError(f"{worker.job.method}/{worker.job.setting}: {payload}")
         else:
             job = worker.job
             raise TfsError(f"{job.method}/{job.setting} failed outside its trials ({payload}): check its checkpoint, "

@@ -9,7 +9,7 @@ CPUs; an instance already initialised in this process is used as it is.
 
 from __future__ import annotations
 
-from tfs_cli.bench.jobs import Context, Emit, Job, after_crash, run_job, setup_worker
+from tfs_cli.bench.jobs import Context, Emit, Job, after_crash, run_job, setup_worker, user_error
 from tfs_cli.errors import TfsError
 
 
@@ -62,6 +62,8 @@ def run_ray(ctx: Context, jobs: list[Job], workers: int, emit: Emit, address: st
                 try:
                     ray.get(ref)
                 except ray.exceptions.RayTaskError as exc:          # outside any trial: the policy would not load
+                    if (error := user_error(exc.cause)) is not None:
+                        raise TfsError(f"{job.method}/{job.setting}: {error}") from None
                     raise TfsError(f"{job.method}/{job.setting} failed outside its trials ({exc.cause!r}): "
                                    "check its checkpoint, then rerun with --resume") from None
                 except ray.exceptions.RayError as exc:               # the worker died

@@ -2,7 +2,10 @@
 once), `bench.json` (the plan, checkpoints and cost), `videos/`, and the `latest` link beside it.
 
 A kill can leave at most one torn last line; opening the log cuts it off, and `--resume` runs
-only the trials without a record. Records are built in docs/interfaces.md's field order.
+only the trials without a record. A full disk leaves no torn line (the log is cut back to its
+last record). bench.json is written before the log and rewritten after every record; its
+per-cell `trials` are counted from the records, `timed` those whose cost it sums (a kill between
+a record and the rewrite leaves one untimed). Records are built in docs/interfaces.md's field order.
 """
 
 from __future__ import annotations
@@ -10,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -18,9 +22,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tfs_cli import __version__
-from tfs_cli.atomic import write_json
+from tfs_cli.atomic import remove_temporaries, write_json
 from tfs_cli.bench.plan import BenchPlan
-from tfs_cli.errors import TfsError
+from tfs_cli.errors import TfsError, file_error
 
 if TYPE_CHECKING:
     from tfs_cli.data.episode import Episode
@@ -87,34 +91,51 @@ def read_trials(path: Path) -> list[dict]:
     records = []
     for number, line in enumerate(lines, 1):
         try:
-            records.append(json.loads(line))
+            record = json.loads(line)
         except ValueError:
-            raise TfsError(f"line {number} of {path} is not JSON: repair or delete it, then --resume") from None
+            record = None
+        if not isinstance(record, dict) or not {"method", "setting", "trial"} <= record.keys():
+            raise TfsError(f"line {number} of {path} is not a trial record: repair or delete it, then --resume")
+        records.append(record)
     return records
 
 
 class TrialLog:
-    """Appends records to trials.jsonl, each written, flushed and synced before the next."""
+    """Appends records to trials.jsonl, each written and synced before the next."""
 
     def __init__(self, path: Path):
-        path.parent.mkdir(parents=True, exist_ok=True)
         if path.exists():                                 # cut a torn last line (a kill mid-write)
             data = path.read_bytes()
             os.truncate(path, data.rfind(b"\n") + 1)
-        self.file = open(path, "a")
+        self.path = path
+        self.fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
 
     def append(self, record: dict) -> None:
-        self.file.write(json.dumps(record) + "\n")
-        self.file.flush()
-        os.fsync(self.file.fileno())
+        """Write one line; on a write error (a full disk) cut the log back to its last record."""
+        end = os.lseek(self.fd, 0, os.SEEK_END)
+        try:
+            self._write((json.dumps(record) + "\n").encode())
+            os.fsync(self.fd)
+        except OSError as exc:
+            os.ftruncate(self.fd, end)
+            error = file_error(exc, self.path)
+            if error is None:
+                raise
+            raise error from None
+
+    def _write(self, data: bytes) -> None:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(self.fd, view):]
 
     def close(self) -> None:
-        self.file.close()
+        os.close(self.fd)
 
 
 def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int]], dict]:
     """The log to append to, the (method, setting, trial) already recorded, and bench.json's
-    content for this run (a resumed run keeps the earlier plan's cells and cost)."""
+    content for this run (a resumed run keeps the earlier plan's cells and cost). A folder that
+    holds only what a failed start leaves (an empty log, temporaries) counts as new."""
     out = plan.out
     if out.exists() and not out.is_dir():
         raise TfsError(f"--out {out} is a file: give a folder")
@@ -122,14 +143,33 @@ def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int]], 
     if (out / PLAN).exists():
         if not plan.resume:
             raise TfsError(f"{out} already holds a benchmark: add --resume to continue it, or choose another --out")
-        summary = _merge(json.loads((out / PLAN).read_text()), summary, out)
-    elif out.exists() and any(out.iterdir()):
+        summary = _merge(_read_plan(out / PLAN), summary, out)
+    elif not _blank(out):
         raise TfsError(f"{out} exists and is not a tfs bench folder: choose an empty or new --out")
-    done = {(r["method"], r["setting"], r["trial"]) for r in read_trials(out / TRIALS)}
-    log = TrialLog(out / TRIALS)
+    remove_temporaries(out)
+    records = read_trials(out / TRIALS)
+    _recount(summary, records)
     write_json(out / PLAN, summary)
+    log = TrialLog(out / TRIALS)
     point_latest(out)
-    return log, done, summary
+    return log, {(r["method"], r["setting"], r["trial"]) for r in records}, summary
+
+
+def _blank(path: Path) -> bool:
+    """Nothing there but empty files and folders and temporaries."""
+    if path.is_dir():
+        return all(_blank(p) for p in path.iterdir())
+    return not path.exists() or (path.name.startswith(".") and ".tmp" in path.name) or path.stat().st_size == 0
+
+
+def _read_plan(path: Path) -> dict:
+    try:
+        plan = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError):
+        plan = None
+    if not isinstance(plan, dict) or not {"preset", "seed_base", "cells", "trials", "checkpoints", "cost"} <= set(plan):
+        raise TfsError(f"{path} is not a bench plan (damaged?): bench into another --out")
+    return plan
 
 
 def _plan_summary(plan: BenchPlan) -> dict:
@@ -158,10 +198,24 @@ def _merge(old: dict, new: dict, out: Path) -> dict:
     return merged
 
 
+def _cell_cost(summary: dict, cell: str) -> dict:
+    entry = summary["cost"].setdefault(cell, {"trials": 0, "timed": 0} | dict.fromkeys(COST, 0.0))
+    entry.setdefault("timed", entry["trials"])          # bench.json before `timed`: its trials were all timed
+    return entry
+
+
+def _recount(summary: dict, records: list[dict]) -> None:
+    """Set every cell's `trials` in bench.json's `cost` to its records in trials.jsonl."""
+    counts = Counter(f"{r['method']}/{r['setting']}" for r in records)
+    for cell in [*summary["cost"], *counts]:
+        _cell_cost(summary, cell)["trials"] = counts[cell]
+
+
 def add_cost(summary: dict, method: str, setting: str, cost: dict[str, float]) -> None:
-    """Accumulate a trial's cost (s) under its cell in bench.json's `cost`."""
-    cell = summary["cost"].setdefault(f"{method}/{setting}", {"trials": 0} | dict.fromkeys(COST, 0.0))
+    """Count a new record and add its cost (s) under its cell in bench.json's `cost`."""
+    cell = _cell_cost(summary, f"{method}/{setting}")
     cell["trials"] += 1
+    cell["timed"] += 1
     for key in COST:
         cell[key] = round(cell[key] + cost[key], 4)
 

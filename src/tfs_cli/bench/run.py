@@ -38,6 +38,7 @@ def run_bench(plan: BenchPlan, on_start: Callable[[int], None] | None = None,
     def emit(record: dict, cost: dict[str, float]) -> None:
         log.append(record)
         add_cost(summary, record["method"], record["setting"], cost)
+        save_summary(plan.out, summary)                     # bench.json's counts follow the records
         stats.trials += 1
         for key in COST:
             stats.cost[key] += cost[key]
@@ -58,5 +59,4 @@ def run_bench(plan: BenchPlan, on_start: Callable[[int], None] | None = None,
             run_local(ctx, jobs, plan.workers, emit)
     finally:
         log.close()
-        save_summary(plan.out, summary)
     return stats

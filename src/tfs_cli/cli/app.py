@@ -13,7 +13,7 @@ from rich.markup import escape  # noqa: E402
 
 from tfs_cli import __version__  # noqa: E402
 from tfs_cli.cli import bench, collect, convert, data, doctor, pipeline, report, sim, train  # noqa: E402
-from tfs_cli.errors import TfsError  # noqa: E402
+from tfs_cli.errors import TfsError, file_error  # noqa: E402
 
 app = typer.Typer(
     name="tfs",
@@ -61,8 +61,12 @@ def main(argv: list[str] | None = None) -> None:
         if isinstance(code, int) and code:          # click returns Exit's code outside standalone mode
             sys.exit(code)
     except TfsError as exc:
-        err.print(f"[bold red]error:[/] {escape(str(exc))}")
-        sys.exit(2)
+        _fail(err, str(exc))
+    except OSError as exc:                          # a full disk, a read-only folder, a file in the way
+        line = file_error(exc)
+        if line is None:
+            raise
+        _fail(err, str(line))
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
     except (typer.Abort, KeyboardInterrupt):
@@ -76,6 +80,12 @@ def main(argv: list[str] | None = None) -> None:
         message = " ".join(exc.format_message().split())
         err.print(f"[bold red]error:[/] {escape(message)} — run `tfs {_subcommand(exc)}--help`")
         sys.exit(2)
+
+
+def _fail(err: Console, message: str) -> None:
+    """Print `message` whole on one line (never wrapped or cut) and exit with code 2."""
+    err.print(f"[bold red]error:[/] {escape(' '.join(message.split()))}")
+    sys.exit(2)
 
 
 def _is_usage_error(exc: Exception) -> bool:

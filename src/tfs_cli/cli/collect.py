@@ -20,7 +20,8 @@ def collect(
     task: str = typer.Option(..., "--task", help="Task setting (see `tfs tasks`) or a task YAML file."),
     episodes: int = typer.Option(50, "--episodes", min=1, help="Episodes to hold when done (successes, unless --keep-failures)."),
     out: Path = typer.Option(None, "--out", help="Dataset folder (default: data/<task>)."),
-    seed: int = typer.Option(0, "--seed", help="First seed; episode seeds are seed, seed+1, ..."),
+    seed: int = typer.Option(None, "--seed", help="First seed (default 0); episode seeds are seed, seed+1, ...; "
+                             "--resume keeps the dataset's and refuses another."),
     workers: int = typer.Option(min(2, os.cpu_count() or 1), "--workers", min=1, help="Recording processes."),
     resume: bool = typer.Option(False, "--resume", help="Continue an existing dataset to --episodes."),
     keep_failures: bool = typer.Option(False, "--keep-failures", help="Also keep episodes the expert failed."),

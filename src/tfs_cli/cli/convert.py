@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import typer
@@ -39,6 +40,7 @@ def convert(
         raise TfsError(f"--out {out} must be a folder name without a suffix for --to lerobot")
     if to != "lerobot" and out.suffix != SUFFIXES[to]:
         raise TfsError(f"--out {out} must end in {SUFFIXES[to]} for --to {to}")
+    check_out(out, folder=to in ("lerobot", "zarr"))
     total = sum(len(episode_files(s)) for s in sources)
     with Progress(TextColumn("converting"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn()) as bar:
         task = bar.add_task("", total=total)
@@ -57,7 +59,7 @@ def convert(
 
 
 def _import(sources: list[Path], source_format: str, mapping: Path | None, out: Path) -> None:
-    from tfs_cli.data.importer import import_folder
+    from tfs_cli.data.importer import import_folder, load_mapping
 
     if source_format != "hdf5":
         raise TfsError(f"unknown --from {source_format!r}: use hdf5")
@@ -65,9 +67,25 @@ def _import(sources: list[Path], source_format: str, mapping: Path | None, out: 
         raise TfsError("--from hdf5 needs --map mapping.yaml (see examples/real_xarm_mapping.yaml)")
     if len(sources) != 1 or not sources[0].is_dir():
         raise TfsError("--from hdf5 takes one folder of episode files")
-    count = len(list(sources[0].iterdir()))
+    check_out(out, folder=True)
+    spec = load_mapping(mapping)
     with Progress(TextColumn("importing"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn()) as bar:
-        task = bar.add_task("", total=count)
-        manifest = import_folder(sources[0], mapping, out, lambda: bar.advance(task))
+        task = bar.add_task("", total=None)
+        step = lambda done, total: bar.update(task, completed=done, total=total)  # noqa: E731
+        manifest, new = import_folder(sources[0], spec, out, step)
     counts = manifest.counts()
-    Console().print(f"wrote {out}: {counts['episodes']} episodes, {counts['frames']} frames (validated)")
+    Console().print(f"wrote {out}: {new} new, {counts['episodes']} episodes, {counts['frames']} frames (validated)")
+
+
+def check_out(out: Path, folder: bool) -> None:
+    """A TfsError unless `out` can be written: not an existing file where a folder goes (`folder`) or the
+    reverse, and its nearest existing parent a folder this process may write in (rename there)."""
+    if out.exists() and out.is_dir() != folder:
+        kind, wanted = ("file", "folder") if folder else ("folder", "file")
+        raise TfsError(f"--out {out} is a {kind}, expected a {wanted}: remove it or choose another --out")
+    parent = next(p for p in out.absolute().parents if p.exists())
+    if not parent.is_dir():
+        raise TfsError(f"--out {out} cannot be created: {parent} is a file, not a folder; choose another --out")
+    for place in (parent, out) if folder and out.is_dir() else (parent,):
+        if not os.access(place, os.W_OK | os.X_OK):
+            raise TfsError(f"--out {out} cannot be written: {place} is read-only for this user; choose another --out")

@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from tfs_cli.errors import TfsError
+from tfs_cli.errors import TfsError, first_line
 
 MAX_ROWS = 40
 
@@ -24,7 +24,7 @@ def validate(
     path: Path = typer.Argument(..., help="A dataset folder, a folder of episodes, or one episode file."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
 ) -> None:
-    """Check episodes against their schema (and the manifest); exit 0 only when clean."""
+    """Check episodes against their schema (and the manifest); exit 0 only when clean (and not empty)."""
     from tfs_cli.data.schema import schemas_text
     from tfs_cli.data.validate import as_json as to_json
     from tfs_cli.data.validate import validate_path
@@ -52,7 +52,7 @@ def validate(
                               + ", ".join(f"{k} {v}" for k, v in by_check.items()) + "); --json lists all")
         else:
             console.print(f"[green]clean[/]: {len(files)} episode files{schema}")
-    if problems or not files:
+    if problems:
         raise typer.Exit(1)
 
 
@@ -62,12 +62,13 @@ def info(
 ) -> None:
     """Episodes, schema, frames, hours, settings, success and scores, per-stream statistics, disk size."""
     from tfs_cli.data.info import STREAMS, dataset_info, to_json
+    from tfs_cli.data.manifest import episode_paths
     from tfs_cli.data.schema import schemas_text
 
     path = _existing(path)
     if path.is_file():
         raise TfsError(f"{path} is a file: `tfs info` takes a dataset folder (use `tfs view` for one episode)")
-    count = len(list((path / "episodes" if (path / "episodes").is_dir() else path).glob("*.h5")))
+    count = len(episode_paths(path))
     if count == 0:
         raise TfsError(f"{path} holds no episode files (*.h5)")
     with Progress(TextColumn("reading"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
@@ -123,7 +124,7 @@ def view(
     try:
         frames = EpisodeFrames(read_episode(episode))
     except (OSError, KeyError, ValueError) as exc:
-        raise TfsError(f"{episode} cannot be read ({str(exc).splitlines()[0][:60]}): run `tfs validate {episode}`") from None
+        raise TfsError(f"{episode} cannot be read ({first_line(exc)}): run `tfs validate {episode}`") from None
     if png:
         write_contact_sheet(frames, out)
         Console().print(f"wrote {out}")

@@ -48,12 +48,13 @@ def _store(data: list[Path] | None, out: Path) -> Path:
     if not data:
         return _default_store()
     if len(data) == 1 and data[0].suffix == ".h5":
-        if not data[0].is_file():
-            raise TfsError(f"{data[0]} does not exist: build it with `tfs convert DATASETS --to store --out {data[0]}`")
-        return data[0]
+        return _store_file(data[0])
     from tfs_cli.data.store import build_store
 
     for folder in data:
+        if folder.is_file() and folder.suffix == ".h5":
+            _store_file(folder)
+            raise TfsError("give one training store (.h5) or dataset folders, not several stores")
         if not folder.is_dir():
             raise TfsError(f"{folder} is neither a training store (.h5) nor a dataset folder")
     store = out / "store.h5"
@@ -61,6 +62,28 @@ def _store(data: list[Path] | None, out: Path) -> Path:
         Console().print(f"building the training store {store} from {len(data)} datasets")
         build_store(data, store)
     return store
+
+
+def _store_file(path: Path) -> Path:
+    """`path` when it is a training store; else one line saying what it is and how to make one."""
+    import h5py
+
+    if not path.is_file():
+        raise TfsError(f"{path} does not exist: build it with `tfs convert DATASETS --to store --out {path}`")
+    try:
+        with h5py.File(path, "r", locking=False) as f:
+            store, episode = "episodes" in f and "frames" in f, "time/frame" in f
+    except OSError:
+        raise TfsError(f"{path} is not an HDF5 file: give a training store built with "
+                       "`tfs convert DATASETS --to store --out store.h5`") from None
+    if episode:
+        dataset = path.parent.parent if path.parent.name == "episodes" else path.parent
+        raise TfsError(f"{path} is an episode file, not a training store: build one with "
+                       f"`tfs convert {dataset} --to store --out store.h5` and pass --data store.h5, "
+                       f"or pass the dataset folder --data {dataset}")
+    if not store:
+        raise TfsError(f"{path} is not a training store: build one with `tfs convert DATASETS --to store --out {path}`")
+    return path
 
 
 def _init_distributed(device: str) -> str:
@@ -100,7 +123,6 @@ def train_wm(
         raise TfsError(f"unknown --condition {condition!r}: use one of {', '.join(CONDITIONS)}")
     cfg = load_preset(preset, overrides or [])
     device = _init_distributed(device)
-    out.mkdir(parents=True, exist_ok=True)
     if (out / "model.safetensors").exists() and not resume:
         raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
     store = _store(data, out)
@@ -207,6 +229,7 @@ def eval_wm(
         raise TfsError(f"{ckpt} holds no trained model (model.safetensors): train one with `tfs train wm`")
     if split not in ("valid", "train"):
         raise TfsError("--split must be valid or train")
+    _store_file(data)
     metrics = run_eval(ckpt, data, split)
     Console().print(json.dumps(metrics, indent=2))
     if as_json is not None:
@@ -227,6 +250,5 @@ def eval_policy(
 ) -> None:
     from tfs_cli.train.analysis import describe_policy_figure, policy_figure
 
-    if not data.is_file():
-        raise TfsError(f"{data} does not exist: pass a training store (.h5)")
+    _store_file(data)
     Console().print(describe_policy_figure(policy_figure(ckpt, data, figures, task), figures))

@@ -5,6 +5,9 @@ merge  copies the episodes of several datasets of one schema into a new one (fil
 split  records a train/valid split by episode in the manifest (`splits`), which the training
        store uses;
 drop   deletes episodes by index (manifest order) or every failed one, file and entry.
+
+An episode file none of them can read is named on stderr, left out and left in place; merge
+changes nothing in its sources, split and drop only the manifest (and drop the files it drops).
 """
 
 from __future__ import annotations
@@ -14,22 +17,26 @@ from pathlib import Path
 
 import numpy as np
 
-from tfs_cli.data.manifest import EPISODES, MANIFEST, EpisodeEntry, Manifest, reconcile
+from tfs_cli.data.manifest import EPISODES, MANIFEST, EpisodeEntry, Manifest, remove_temporaries, scan, warn
 from tfs_cli.data.schema import one_schema, source_schemas
 from tfs_cli.data.store import valid_episodes
 from tfs_cli.errors import TfsError
 
 
-def _open(folder: Path) -> Manifest:
+def _open(folder: Path, left_out: str) -> Manifest:
+    """The manifest of `folder` listing its readable episodes; each unreadable file is named on stderr."""
     if not (folder / MANIFEST).exists():
         raise TfsError(f"{folder} is not a tfs dataset (no {MANIFEST}): give a folder made by `tfs collect`")
-    return reconcile(folder, Manifest.load(folder))
+    manifest, unreadable = scan(folder, Manifest.load(folder))
+    for path, why in unreadable.items():
+        warn(f"{path} is not a readable episode ({why}): {left_out}, left in place (`tfs validate {folder}`)")
+    return manifest
 
 
 def merge(sources: list[Path], out: Path) -> Manifest:
     if out.exists():
         raise TfsError(f"{out} exists: merge into a new folder")
-    manifests = [_open(s) for s in sources]
+    manifests = [_open(s, "not merged") for s in sources]
     schema = one_schema({s: source_schemas([s / e.file for e in m.episodes]) | {m.schema_version}
                          for s, m in zip(sources, manifests, strict=True)}, "be merged", "keep separate datasets")
     tmp = out.with_name(f".{out.name}.tmp")
@@ -51,7 +58,8 @@ def merge(sources: list[Path], out: Path) -> Manifest:
 
 
 def split(folder: Path, valid_ratio: float, seed: int) -> dict[str, list[str]]:
-    manifest = _open(folder)
+    manifest = _open(folder, "not in the split nor the manifest")
+    remove_temporaries(folder)
     valid = valid_episodes(len(manifest.episodes), valid_ratio, np.random.default_rng(seed))
     splits = {"train": [e.file for i, e in enumerate(manifest.episodes) if i not in valid],
               "valid": [e.file for i, e in enumerate(manifest.episodes) if i in valid]}
@@ -61,9 +69,10 @@ def split(folder: Path, valid_ratio: float, seed: int) -> dict[str, list[str]]:
 
 
 def drop(folder: Path, indices: list[int] | None = None, failures: bool = False) -> list[str]:
-    manifest = _open(folder)
+    manifest = _open(folder, "not in the manifest")
     if indices is not None and any(not 0 <= i < len(manifest.episodes) for i in indices):
         raise TfsError(f"--index must be between 0 and {len(manifest.episodes) - 1}")
+    remove_temporaries(folder)
     chosen = [e for i, e in enumerate(manifest.episodes)
               if (indices is not None and i in indices) or (failures and not e.success)]
     for entry in chosen:                 # manifest first: it never lists a file that is gone

@@ -1,11 +1,13 @@
 """Exports to the field's formats: robomimic HDF5 and the Diffusion Policy zarr replay buffer.
 
 Both read the episode files directly (one at a time) and write under a temporary name that is
-renamed when complete. What each holds is documented in docs/data.md.
+renamed when complete; the next run removes the temporary a killed one left. What each holds
+is documented in docs/data.md.
 """
 
 from __future__ import annotations
 
+import glob
 import json
 import shutil
 from collections.abc import Callable
@@ -14,7 +16,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from tfs_cli.atomic import atomic_path
+from tfs_cli.atomic import atomic_path, remove_stale
 from tfs_cli.data.episode import read_episode
 from tfs_cli.data.store import episode_files, valid_episodes
 
@@ -42,6 +44,7 @@ def export_robomimic(sources: list[Path], out: Path, valid_ratio: float = 0.1, s
     span = np.where(high > low, high - low, 1.0)
     valid = valid_episodes(len(files), valid_ratio, np.random.default_rng(seed))
     total, names = 0, {"train": [], "valid": []}
+    remove_stale(out.parent.glob(f".{glob.escape(out.name)}.*.tmp{out.suffix}"))    # of a killed run
     with atomic_path(out) as tmp, h5py.File(tmp, "w") as f:
         data = f.create_group("data")
         for index, (_, episode) in enumerate(_episodes(sources)):

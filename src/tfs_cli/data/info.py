@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from tfs_cli.data.episode import read_attrs, read_episode
-from tfs_cli.data.manifest import EPISODES
+from tfs_cli.data.manifest import episode_paths
 from tfs_cli.data.schema import file_schema
-from tfs_cli.errors import TfsError
+from tfs_cli.errors import TfsError, first_line
 
 STREAMS = {"obs/wrench": "wrench", "obs/state": "state", "action": "action", "obs/tactile": "tactile", "obs/rgb": "rgb"}
 CHANNELS = {"obs/tactile": ["dx (mm)", "dy (mm)", "dz (mm)"], "obs/rgb": ["r", "g", "b"]}
@@ -96,15 +96,13 @@ class DatasetInfo:
 
 def dataset_info(path: Path, progress=None) -> DatasetInfo:
     """Aggregate a dataset folder (or a folder of episode files)."""
-    folder = path / EPISODES if (path / EPISODES).is_dir() else path
-    files = sorted(folder.glob("*.h5"))
     info = DatasetInfo()
-    for file in files:
+    for file in episode_paths(path):
         try:
             attrs = read_attrs(file)
             episode = read_episode(file, [k for k in STREAMS] + ["time/frame"])
         except (OSError, KeyError, ValueError) as exc:
-            raise TfsError(f"{file} cannot be read ({str(exc).splitlines()[0][:60]}): run `tfs validate {path}`") from None
+            raise TfsError(f"{file} cannot be read ({first_line(exc)}): run `tfs validate {path}`") from None
         info.episodes += 1
         info.frames += episode.frames
         info.seconds += episode.frames / attrs.get("frame_hz", 30)

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from tfs_cli.data.episode import SCHEMA_VERSION, SCHEMAS, read_attrs
-from tfs_cli.errors import TfsError
+from tfs_cli.errors import TfsError, first_line
 
 
 def schema_name(version: Any) -> str:
@@ -38,7 +38,7 @@ def source_schemas(files: list[Path]) -> set:
         try:
             versions.add(file_schema(read_attrs(file)))
         except (OSError, KeyError, ValueError) as exc:
-            raise TfsError(f"{file} cannot be read ({str(exc).splitlines()[0][:60]}): run `tfs validate`") from None
+            raise TfsError(f"{file} cannot be read ({first_line(exc)}): run `tfs validate`") from None
     return versions
 
 

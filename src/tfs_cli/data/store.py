@@ -14,11 +14,13 @@ Layout (`store.h5`):
 Root attributes: schema_version (of the store's layout), episode_schema (the episodes' schema; one
 per store, absent from stores written before schema 2: read as 1), sources (JSON: dataset folders),
 tasks (JSON: each source's task setting), valid_ratio, split_seed.
-Written under a temporary name and renamed when complete.
+Written under a temporary name and renamed when complete; the next run removes the temporary a
+killed one left beside the output.
 """
 
 from __future__ import annotations
 
+import glob
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -26,11 +28,11 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from tfs_cli.atomic import atomic_path
+from tfs_cli.atomic import atomic_path, remove_stale
 from tfs_cli.data.episode import read_episode
-from tfs_cli.data.manifest import EPISODES
+from tfs_cli.data.manifest import MANIFEST, Manifest, episode_paths
 from tfs_cli.data.schema import one_schema, source_schemas
-from tfs_cli.errors import TfsError
+from tfs_cli.errors import TfsError, first_line
 
 STORE_SCHEMA = 1
 STREAMS = ["obs/rgb", "obs/tactile", "obs/wrench", "obs/state", "action", "action_abs", "privileged/progress"]
@@ -39,19 +41,15 @@ QUANTILE_SAMPLE = 200_000       # rows per stream kept for the quantiles
 
 
 def episode_files(source: Path) -> list[Path]:
-    folder = source / EPISODES if (source / EPISODES).is_dir() else source
-    files = sorted(folder.glob("*.h5"))
+    files = episode_paths(source)
     if not files:
         raise TfsError(f"{source} holds no episode files: give dataset folders made by `tfs collect`")
     return files
 
 
-def source_task(source: Path) -> str:
-    """The task setting a dataset folder holds (its manifest's `task`, else the folder name)."""
-    manifest = source / "dataset.json"
-    if manifest.exists():
-        return json.loads(manifest.read_text()).get("task", source.name)
-    return source.name
+def _manifest(source: Path) -> Manifest | None:
+    """The manifest of a dataset folder (a TfsError when it is not valid); None for a folder of episodes."""
+    return Manifest.load(source) if (source / MANIFEST).exists() else None
 
 
 def valid_episodes(count: int, valid_ratio: float, rng: np.random.Generator) -> set[int]:
@@ -59,27 +57,33 @@ def valid_episodes(count: int, valid_ratio: float, rng: np.random.Generator) -> 
     return set(rng.permutation(count)[: int(round(valid_ratio * count))].tolist())
 
 
-def _manifest_split(sources: list[Path], files: list[tuple[int, Path]]) -> set[int] | None:
+def _manifest_split(manifests: list[tuple[Path, Manifest | None]], files: list[tuple[int, Path]]) -> set[int] | None:
     """The valid episodes `tfs dataset split` recorded in every source's manifest, if all have one."""
     valid_files = set()
-    for source in sources:
-        manifest = source / "dataset.json"
-        splits = json.loads(manifest.read_text()).get("task_spec", {}).get("splits") if manifest.exists() else None
+    for source, manifest in manifests:
+        splits = None if manifest is None else manifest.task_spec.get("splits")
         if splits is None:
             return None
-        valid_files |= {(source / f).resolve() for f in splits["valid"]}
+        valid = splits.get("valid") if isinstance(splits, dict) else None
+        if not isinstance(valid, list) or not all(isinstance(f, str) for f in valid):
+            raise TfsError(f"{source / MANIFEST}: task_spec.splits is not a recorded split: record it again with "
+                           f"`tfs dataset split {source}`")
+        valid_files |= {(source / f).resolve() for f in valid}
     return {i for i, (_, path) in enumerate(files) if path.resolve() in valid_files}
 
 
 def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_seed: int = 0,
                 progress: Callable[[], None] | None = None) -> dict:
     """Convert every episode of `sources` (all of one schema) into one store file at `out`; returns a summary."""
+    manifests = [(source, _manifest(source)) for source in sources]
     by_source = {source: episode_files(source) for source in sources}
     schema = one_schema({s: source_schemas(f) for s, f in by_source.items()}, "share a training store",
                         "build one store per schema")
     files = [(i, f) for i, source in enumerate(sources) for f in by_source[source]]
     rng = np.random.default_rng(split_seed)
-    valid = _manifest_split(sources, files) or valid_episodes(len(files), valid_ratio, rng)
+    recorded = _manifest_split(manifests, files)          # an empty recorded valid split stays empty
+    valid = valid_episodes(len(files), valid_ratio, rng) if recorded is None else recorded
+    remove_stale(out.parent.glob(f".{glob.escape(out.name)}.*.tmp{out.suffix}"))    # of a killed run
     rows = {k: [] for k in ("start", "length", "seed", "source", "success", "score", "split")}
     sample = {k: [] for k in STAT_STREAMS}
     moments: dict[str, list[np.ndarray]] = {}
@@ -90,7 +94,7 @@ def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_
             try:
                 episode = read_episode(path)
             except (OSError, KeyError, ValueError) as exc:
-                raise TfsError(f"{path} cannot be read ({str(exc).splitlines()[0][:60]}): run `tfs validate`") from None
+                raise TfsError(f"{path} cannot be read ({first_line(exc)}): run `tfs validate`") from None
             arrays = episode.arrays
             n = episode.frames
             arrays["obs/wrench"] = arrays["obs/wrench"].reshape(n, -1, 6)
@@ -131,7 +135,7 @@ def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_
         store.create_group("features")
         store.attrs.update({"schema_version": STORE_SCHEMA, "episode_schema": schema,
                             "sources": json.dumps([str(s) for s in sources]),
-                            "tasks": json.dumps([source_task(s) for s in sources]),
+                            "tasks": json.dumps([s.name if m is None else m.task for s, m in manifests]),
                             "valid_ratio": valid_ratio, "split_seed": split_seed})
     return {"episodes": len(files), "frames": total, "valid": len(valid)}
 

@@ -18,8 +18,9 @@ import h5py
 import numpy as np
 
 from tfs_cli.data.episode import LAYOUT, REQUIRED, SCHEMAS, TACTILE_ENCODING
-from tfs_cli.data.manifest import EPISODES, MANIFEST
+from tfs_cli.data.manifest import MANIFEST, episode_paths, manifest_data
 from tfs_cli.data.schema import schemas_text
+from tfs_cli.errors import first_line
 
 JSON_ATTRS = ("events",)
 ROW_SHAPES = {"obs/tactile": (2, 35, 20, 3), "obs/wrench": (6,), "action": (7,),
@@ -45,7 +46,7 @@ def _validate_file(path: Path) -> tuple[int | None, list[Problem]]:
     try:
         f = h5py.File(path, "r")
     except OSError as exc:
-        return None, [Problem(name, "readable", f"not a readable HDF5 file ({str(exc).splitlines()[0][:80]})")]
+        return None, [Problem(name, "readable", f"not a readable HDF5 file ({first_line(exc)})")]
     problems: list[Problem] = []
     schema = None
 
@@ -80,7 +81,7 @@ def _validate_file(path: Path) -> tuple[int | None, list[Problem]]:
             if "time/frame" in f and "time/wrench" in f:
                 _check_clocks(f, bad)
     except (OSError, KeyError, ValueError, RuntimeError) as exc:   # damage found mid-read
-        bad("readable", f"damaged while reading ({str(exc).splitlines()[0][:80]})")
+        bad("readable", f"damaged while reading ({first_line(exc)})")
     return schema, problems
 
 
@@ -155,8 +156,8 @@ def _check_clocks(f: h5py.File, bad) -> None:
 def validate_path(path: Path) -> tuple[list[Path], list[Problem], dict[int, int]]:
     """Validate one episode file, a folder of them, or a dataset folder (with its manifest);
     returns the files, the problems and the number of episodes of each schema."""
-    files = [path] if path.is_file() else sorted((path / EPISODES if (path / EPISODES).is_dir() else path).glob("*.h5"))
-    problems: list[Problem] = []
+    files = [path] if path.is_file() else episode_paths(path)
+    problems = [] if files else [Problem(str(path), "episodes", "holds no episode files")]
     schemas: dict[int, int] = {}
     for file in files:
         schema, found = _validate_file(file)
@@ -175,10 +176,10 @@ def validate_path(path: Path) -> tuple[list[Path], list[Problem], dict[int, int]
 
 def _check_manifest(root: Path, manifest: Path, files: list[Path], schemas: list[int]) -> list[Problem]:
     try:
-        data = json.loads(manifest.read_text())
-        listed = {e["file"] for e in data["episodes"]}
-    except (ValueError, KeyError, TypeError) as exc:
-        return [Problem(str(manifest), "manifest", f"not a valid manifest ({exc.__class__.__name__})")]
+        data = manifest_data(root)
+    except ValueError as exc:
+        return [Problem(str(manifest), "manifest", f"not a valid dataset manifest ({exc})")]
+    listed = {e["file"] for e in data["episodes"]}
     problems = []
     version = data.get("schema_version", 1)
     if schemas and schemas != [version]:
@@ -187,9 +188,10 @@ def _check_manifest(root: Path, manifest: Path, files: list[Path], schemas: list
     on_disk = {str(f.relative_to(root)) for f in files}
     problems += [Problem(str(manifest), "manifest", f"lists {f}, which is not on disk") for f in sorted(listed - on_disk)]
     problems += [Problem(str(manifest), "manifest", f"does not list {f}") for f in sorted(on_disk - listed)]
-    counts = data.get("counts", {})
-    if counts.get("episodes") not in (None, len(listed)):
-        problems.append(Problem(str(manifest), "manifest", f"counts.episodes is {counts['episodes']}, it lists {len(listed)}"))
+    counts = data.get("counts")
+    episodes = counts.get("episodes") if isinstance(counts, dict) else None
+    if episodes not in (None, len(listed)):
+        problems.append(Problem(str(manifest), "manifest", f"counts.episodes is {episodes}, it lists {len(listed)}"))
     return problems
 
 

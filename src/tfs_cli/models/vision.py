@@ -23,7 +23,7 @@ from safetensors.torch import load_file
 from torch import nn
 from torch.nn import functional as F
 
-from tfs_cli.errors import TfsError
+from tfs_cli.errors import TfsError, first_line
 
 VISION_ENCODERS = ("small_cnn", "resnet18", "dinov2_small")
 POOLS = ("spatial_softmax", "avg")
@@ -226,7 +226,7 @@ def read_state_dict(path: Path) -> dict[str, torch.Tensor]:
         else:
             raise TfsError(f"{path} is neither .safetensors nor .pt/.pth: {WEIGHTS_HELP}")
     except (OSError, RuntimeError, ValueError, EOFError, SafetensorError, pickle.UnpicklingError) as exc:
-        first = (str(exc).splitlines() or [exc.__class__.__name__])[0][:80]
+        first = first_line(exc)
         raise TfsError(f"{path} cannot be read as a state dict ({first}): {WEIGHTS_HELP}") from None
     if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
         raise TfsError(f"{path} is not a flat state dict of tensors: {WEIGHTS_HELP}")

@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 import torch
 
-from tfs_cli.errors import TfsError
+from tfs_cli.errors import TfsError, file_error
 from tfs_cli.models.vision import VisionEncoder
 
 
@@ -18,6 +18,8 @@ def _open(store_path: Path, mode: str) -> h5py.File:
     try:
         return h5py.File(store_path, mode)
     except OSError as exc:
+        if mode != "r" and (error := file_error(exc, store_path)) is not None:    # a read-only store or folder
+            raise error from None
         raise TfsError(f"{store_path} is not a readable training store ({exc.__class__.__name__}): rebuild it "
                        "with `tfs convert ... --to store`") from None
 
