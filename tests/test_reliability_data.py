@@ -20,7 +20,23 @@ from tfs_cli.data.store import TrainingStore
 
 COLLECT = ["collect", "--task", "primitives", "--preset", "test", "--no-rgb", "--workers", "1"]
 GARBAGE = np.random.default_rng(0).bytes(200_000)
-HOLD = "import sys, time, h5py\nf = h5py.File(sys.argv[1], 'w')\nprint('ready', flush=True)\ntime.sleep(60)"
+HOLD = ("import sys, time, pathlib\nfrom tfs_cli.atomic import h5_writer\n"       # a writer holding its file
+        "with h5_writer(pathlib.Path(sys.argv[1])):\n    print('ready', flush=True)\n    time.sleep(60)")
+FULL_DISK = """import errno, io, sys
+import tfs_cli.atomic
+from tfs_cli.cli.app import main
+
+
+class Full(io.FileIO):
+    def write(self, data):
+        if self.tell() + len(data) > 200_000:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return super().write(data)
+
+
+tfs_cli.atomic.open = lambda path, mode: Full(path, mode.replace("b", ""))
+main(sys.argv[1:])
+"""
 
 
 @pytest.fixture(scope="module")
@@ -187,3 +203,15 @@ def test_the_store_writer_removes_the_temporary_a_killed_run_left(ref, tmp_path,
         holder.wait()
     assert code == 0 and (tmp_path / "sp.h5").exists()
     assert not killed.exists() and other.exists() and busy.exists()
+
+
+def test_a_full_disk_while_writing_a_store_is_one_line_and_leaves_nothing(ref, tmp_path):
+    """HDF5 cannot close a file it failed to write on a full disk and used to crash the
+    interpreter at exit (rc 139); the store is written through a file object that lets it close."""
+    out = tmp_path / "sp.h5"
+    done = subprocess.run([sys.executable, "-c", FULL_DISK, "convert", str(ref), "--to", "store", "--out", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "No space left on device" in done.stderr and "Traceback" not in done.stderr
+    assert list(tmp_path.iterdir()) == []
+    assert tfs("convert", str(ref), "--to", "store", "--out", str(out)) == 0            # with space it works
+    assert len(TrainingStore(out).episodes["seed"]) == 2

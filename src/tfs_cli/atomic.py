@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
 import tempfile
@@ -46,6 +47,56 @@ def _named(path: Path, errnos: tuple[int, ...] | None = None) -> Iterator[None]:
         if error is None:
             raise
         raise error from None
+
+
+@contextlib.contextmanager
+def h5_writer(path: Path) -> Iterator[Any]:
+    """A new HDF5 file at `path`, written through a Python file object (locked as HDF5 locks its
+    own). HDF5 cannot close a file whose write failed (a full disk) and then crashes the
+    interpreter at exit; through `_Discarding` it never sees the failure and closes, and the
+    failed write is raised afterwards as an OSError naming `path` (the file's content is garbage:
+    the caller deletes it, as `atomic_path` does). A write that fails early is raised only when
+    the writer is done."""
+    import h5py
+
+    with open(path, "w+b") as raw:
+        fcntl.flock(raw, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        sink = _Discarding(raw)
+        file = h5py.File(sink, "w")
+        try:
+            yield file
+        finally:
+            file.close()
+        if sink.error is not None:
+            raise OSError(sink.error.errno, sink.error.strerror, str(path))
+
+
+class _Discarding:
+    """A binary file for h5py that keeps its first failed write or resize (`error`) instead of
+    raising it, and discards every write after it, so that HDF5 can always close."""
+
+    def __init__(self, raw: Any):
+        self.raw, self.error = raw, None
+
+    def _guard(self, operation: str, *args: Any) -> Any:
+        if self.error is None:
+            try:
+                return getattr(self.raw, operation)(*args)
+            except OSError as exc:
+                self.error = exc
+        return len(args[0]) if operation == "write" else None
+
+    def write(self, data: Any) -> int:
+        return self._guard("write", data)
+
+    def truncate(self, size: int | None = None) -> Any:
+        return self._guard("truncate", size)
+
+    def flush(self) -> None:
+        self._guard("flush")
+
+    def __getattr__(self, name: str) -> Any:          # read, readinto, seek, tell
+        return getattr(self.raw, name)
 
 
 def write_json(path: str | Path, data: Any) -> None:

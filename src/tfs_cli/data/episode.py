@@ -20,6 +20,8 @@ from typing import Any
 import h5py
 import numpy as np
 
+from tfs_cli.atomic import h5_writer
+
 SCHEMA_VERSION = 2              # the schema this tfs writes
 SCHEMAS = {                     # every schema tfs reads and validates, with what it is
     1: "first task suite",
@@ -64,7 +66,7 @@ class Episode:
 def write_episode(path: str | Path, episode: Episode) -> None:
     """Write `episode` to `path` (the caller renames it into place)."""
     validate_arrays(episode.arrays)
-    with h5py.File(path, "w") as f:
+    with h5_writer(Path(path)) as f:
         for key, data in episode.arrays.items():
             dtype, options = LAYOUT[key]
             if key == "obs/tactile":

@@ -16,7 +16,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from tfs_cli.atomic import atomic_path, remove_stale
+from tfs_cli.atomic import atomic_path, h5_writer, remove_stale
 from tfs_cli.data.episode import read_episode
 from tfs_cli.data.store import episode_files, valid_episodes
 
@@ -45,7 +45,7 @@ def export_robomimic(sources: list[Path], out: Path, valid_ratio: float = 0.1, s
     valid = valid_episodes(len(files), valid_ratio, np.random.default_rng(seed))
     total, names = 0, {"train": [], "valid": []}
     remove_stale(out.parent.glob(f".{glob.escape(out.name)}.*.tmp{out.suffix}"))    # of a killed run
-    with atomic_path(out) as tmp, h5py.File(tmp, "w") as f:
+    with atomic_path(out) as tmp, h5_writer(tmp) as f:
         data = f.create_group("data")
         for index, (_, episode) in enumerate(_episodes(sources)):
             arrays, n = episode.arrays, episode.frames

@@ -28,7 +28,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from tfs_cli.atomic import atomic_path, remove_stale
+from tfs_cli.atomic import atomic_path, h5_writer, remove_stale
 from tfs_cli.data.episode import read_episode
 from tfs_cli.data.manifest import MANIFEST, Manifest, episode_paths
 from tfs_cli.data.schema import one_schema, source_schemas
@@ -87,7 +87,7 @@ def build_store(sources: list[Path], out: Path, valid_ratio: float = 0.1, split_
     rows = {k: [] for k in ("start", "length", "seed", "source", "success", "score", "split")}
     sample = {k: [] for k in STAT_STREAMS}
     moments: dict[str, list[np.ndarray]] = {}
-    with atomic_path(out) as tmp, h5py.File(tmp, "w") as store:
+    with atomic_path(out) as tmp, h5_writer(tmp) as store:
         datasets: dict[str, h5py.Dataset] = {}
         total = 0
         for index, (source_id, path) in enumerate(files):
