@@ -5,6 +5,10 @@ from __future__ import annotations
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("COLUMNS", "400")         # rich wraps nothing the tests read (long temporary paths)
+if os.environ.get("PYTEST_XDIST_WORKER"):        # one thread per worker: the workers share the cores
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 import pytest  # noqa: E402
 

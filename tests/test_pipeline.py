@@ -4,6 +4,7 @@ stage-time log that sums a pipeline's measured duration over its invocations."""
 import json
 
 from tfs_cli.config import load_preset
+from tfs_cli.data.manifest import EpisodeEntry, Manifest, episode_name
 from tfs_cli.pipeline import measured_times, plan_stages, record_stage_time
 
 ORDER = ["collect", "validate", "convert", "wm", "train policy", "bench", "report"]   # world models: train, eval
@@ -24,10 +25,13 @@ def test_plan_follows_the_data_flow_and_skips_complete_outputs(tmp_path, monkeyp
 
     folder = tmp_path / "data" / "wiping"
     folder.mkdir(parents=True)
-    episodes = [{"success": True}] * cfg["pipeline"]["episodes"]
-    (folder / "dataset.json").write_text(json.dumps({"episodes": episodes[:-1]}))
+    episodes = [EpisodeEntry(episode_name(i), i, True, 1.0, 10, 1.0) for i in range(cfg["pipeline"]["episodes"])]
+    manifest = Manifest(task="wiping", setting="nominal", preset="quick", rgb=True, base_seed=0, task_spec={}, sim={})
+    manifest.episodes = episodes[:-1]
+    manifest.save(folder)
     assert not next(s for s in plan_stages("quick", cfg) if s.name == "collect wiping").done
-    (folder / "dataset.json").write_text(json.dumps({"episodes": episodes}))
+    manifest.episodes = episodes
+    manifest.save(folder)
     assert next(s for s in plan_stages("quick", cfg) if s.name == "collect wiping").done
 
 

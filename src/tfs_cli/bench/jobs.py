@@ -11,11 +11,12 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from tfs_cli.bench.plan import BenchPlan, Job, policy_folder
 from tfs_cli.bench.records import VIDEOS, Outcome, cost_of, make_record
+from tfs_cli.bench.user import UserPolicy, make_user_policy
 from tfs_cli.errors import TfsError, file_error
 from tfs_cli.names import EXPERT, REFERENCES
 
@@ -24,8 +25,8 @@ Emit = Callable[[dict, dict], None]        # (record, cost) of one trial
 
 @dataclass
 class Context:
-    """Everything a worker needs (picklable): task specs, simulation preset, where checkpoints
-    and videos are, and how to load a policy."""
+    """Everything a worker needs (picklable): task specs, the preset, where checkpoints and
+    videos are, and how to load a policy (a user policy travels as its import string)."""
 
     specs: dict[str, dict]
     sim_cfg: dict
@@ -36,12 +37,14 @@ class Context:
     checkpoints: dict[str, str | None]
     threads: int = 1                  # math threads per worker: fixed, so results do not depend on --workers
     loader: Callable | None = None
+    policies: dict[str, UserPolicy] = field(default_factory=dict)
+    preset: dict = field(default_factory=dict)
 
     @classmethod
     def of(cls, plan: BenchPlan) -> Context:
         return cls(specs=plan.specs, sim_cfg=plan.preset["sim"], runs=plan.runs, out=plan.out,
                    device=plan.preset["bench"]["device"], videos=plan.videos, checkpoints=plan.checkpoints,
-                   loader=plan.loader)
+                   loader=plan.loader, policies=plan.policies, preset=plan.preset)
 
     @property
     def frame_hz(self) -> int:
@@ -78,8 +81,11 @@ def _policy(ctx: Context, job: Job):
     key = (job.method, job.setting)
     if _worker["key"] != key:
         _worker["policy"] = None                       # free the last one first
-        loader = ctx.loader or load_method
-        _worker["policy"] = loader(job.method, policy_folder(ctx.runs, *key), ctx.device, ctx.frame_hz)
+        if job.method in ctx.policies:
+            _worker["policy"] = make_user_policy(ctx.policies[job.method], job.setting, ctx.preset)
+        else:
+            loader = ctx.loader or load_method
+            _worker["policy"] = loader(job.method, policy_folder(ctx.runs, *key), ctx.device, ctx.frame_hz)
         _worker["key"] = key
         if "torch" in sys.modules:
             sys.modules["torch"].set_num_threads(ctx.threads)
@@ -92,7 +98,7 @@ def run_job(ctx: Context, job: Job, emit: Emit) -> None:
     policy = _policy(ctx, job)
     videos = ctx.videos != "none"
     cameras = None
-    if policy.needs_rgb or videos:
+    if getattr(policy, "needs_rgb", True) or videos:
         camera = ctx.sim_cfg["camera"]
         _worker["cameras"] = _worker["cameras"] or CameraPool(camera["width"], camera["height"])
         cameras = _worker["cameras"]

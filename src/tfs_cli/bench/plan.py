@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tfs_cli.bench.seeds import check_disjoint, run_meta, trial_seed
+from tfs_cli.bench.user import UserPolicy
 from tfs_cli.checkpoints import checkpoint_hash
 from tfs_cli.errors import TfsError
 from tfs_cli.names import ABLATION_SETTINGS, NO_CHECKPOINT, OURS
@@ -48,6 +49,7 @@ class BenchPlan:
     videos: str = "none"                  # none | failures | all
     resume: bool = False
     loader: Callable | None = None        # (method, folder, device, frame_hz) → policy; None: the runtime
+    policies: dict[str, UserPolicy] = field(default_factory=dict)      # method → `--policy`
     checkpoints: dict[str, str | None] = field(default_factory=dict)   # "method/setting" → sha256
     warnings: list[str] = field(default_factory=list)                  # found by resolve_checkpoints
 
@@ -94,14 +96,14 @@ def train_command(plan: BenchPlan, method: str, setting: str) -> str:
 
 
 def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
-    """Hash every cell's checkpoint (the experts and `zero` have none); all missing ones are named in
+    """Hash every cell's checkpoint (the experts, `zero` and user policies have none); all missing ones are named in
     one error, with the commands that make them. Refuses checkpoints trained on an evaluation seed, and adds a warning to
     `plan.warnings` for each checkpoint whose training data held no demo of the setting it runs on."""
     missing, hashes = [], {}
     seeds = [trial_seed(plan.seed_base, k) for k in range(plan.trials)]
     for method, setting in plan.cells:
         folder = policy_folder(plan.runs, method, setting)
-        if method in NO_CHECKPOINT:
+        if method in NO_CHECKPOINT or method in plan.policies:
             hashes[f"{method}/{setting}"] = None
         elif not (folder / "model.safetensors").is_file():
             missing.append(train_command(plan, method, setting))

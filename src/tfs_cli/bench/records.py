@@ -176,12 +176,14 @@ def _plan_summary(plan: BenchPlan) -> dict:
     return {"tfs_version": __version__, "created": datetime.now().isoformat(timespec="seconds"),
             "preset": plan.preset_name, "seed_base": plan.seed_base, "seeds": "trial k runs seed seed_base + k",
             "trials": plan.trials, "batch": plan.batch, "methods": plan.methods, "settings": plan.settings,
-            "cells": [list(c) for c in plan.cells], "checkpoints": plan.checkpoints, "sim": plan.preset["sim"],
+            "cells": [list(c) for c in plan.cells], "checkpoints": plan.checkpoints,
+            "policies": {name: p.target for name, p in plan.policies.items()}, "sim": plan.preset["sim"],
             "cost": {}}
 
 
 def _merge(old: dict, new: dict, out: Path) -> dict:
-    """A resumed plan: refuse another preset, seed set or checkpoint; add cells and trials."""
+    """A resumed plan: refuse another preset, seed set, checkpoint or `--policy` under a name; add
+    cells and trials."""
     for key in ("preset", "seed_base"):
         if old[key] != new[key]:
             raise TfsError(f"{out} was run with {key} {old[key]!r}: resume with the same (now {new[key]!r}), "
@@ -190,11 +192,16 @@ def _merge(old: dict, new: dict, out: Path) -> dict:
         if old["checkpoints"].get(cell, digest) != digest:
             raise TfsError(f"the checkpoint of {cell} changed since {out} was started: "
                            "bench it into another --out")
+    policies = old.get("policies", {})
+    for name, target in new["policies"].items():
+        if policies.get(name, target) != target:
+            raise TfsError(f"{out} benched {policies[name]} as {name}: resume with that --policy, or give "
+                           f"{target} another --name")
     cells = old["cells"] + [c for c in new["cells"] if c not in old["cells"]]
     merged = old | {"cells": cells, "trials": max(old["trials"], new["trials"]),
                     "methods": list(dict.fromkeys(c[0] for c in cells)),
                     "settings": list(dict.fromkeys(c[1] for c in cells)),
-                    "checkpoints": old["checkpoints"] | new["checkpoints"]}
+                    "checkpoints": old["checkpoints"] | new["checkpoints"], "policies": policies | new["policies"]}
     return merged
 
 

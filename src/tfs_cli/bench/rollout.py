@@ -51,9 +51,15 @@ class CameraPool:
             self.cameras.append(Camera(cell, self.width, self.height))
         return self.cameras[index]
 
+    def close(self) -> None:
+        """Free the GL contexts (an env does when it is closed; bench workers keep theirs)."""
+        for camera in self.cameras:
+            camera.close()
+        self.cameras = []
 
-class _Row:
-    """One trial's simulation."""
+
+class Row:
+    """One trial's simulation (a row of the bench's batch, or the episode of a `tfs_cli.envs` env)."""
 
     def __init__(self, index: int, trial: int, seed: int, spec: dict, sim_cfg: dict, cameras: CameraPool | None,
                  keep: bool):
@@ -163,7 +169,7 @@ def _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames) -
     rows = []
     for trial, seed in trials:
         try:
-            rows.append(_Row(len(rows), trial, seed, spec, sim_cfg, cameras, keep_frames))
+            rows.append(Row(len(rows), trial, seed, spec, sim_cfg, cameras, keep_frames))
         except Exception as exc:                       # the trial cannot start: recorded, the others run
             on_outcome(Outcome(trial, seed, failure=f"setup error: {type(exc).__name__}: {exc}"))
     if not rows:
@@ -173,13 +179,13 @@ def _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames) -
         policy.reset(seeds, [row.task for row in rows])
     else:
         policy.reset(seeds)
-    rgb = bool(policy.needs_rgb)
+    rgb = bool(getattr(policy, "needs_rgb", True))
     running = list(rows)
     while running:
         running = _observe(running, rgb, on_outcome)
         if not running:
             return
-        observation = _stack(rows, running[0].observation)
+        observation = stack_observations(rows, running[0].observation)
         start = time.perf_counter()
         try:
             actions = np.asarray(policy.act(observation), np.float64).reshape(len(rows), 7)
@@ -206,7 +212,7 @@ def _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames) -
         running = still
 
 
-def _observe(running: list[_Row], rgb: bool, on_outcome) -> list[_Row]:
+def _observe(running: list[Row], rgb: bool, on_outcome) -> list[Row]:
     """Observe every running row; those that fail doing so end here."""
     still = []
     for row in running:
@@ -217,7 +223,7 @@ def _observe(running: list[_Row], rgb: bool, on_outcome) -> list[_Row]:
     return still
 
 
-def _stack(rows: list[_Row], reference: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+def stack_observations(rows: list[Row], reference: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """The batch's observation; a row that ended keeps its last one (zeros if it never had one)."""
     return {key: np.stack([row.observation.get(key, np.zeros_like(value)) for row in rows])
             for key, value in reference.items()}

@@ -1,5 +1,5 @@
-"""`run_bench`: check the checkpoints, open the results folder, run the pending jobs on the
-chosen backend, and append each trial's record the moment it arrives."""
+"""`run_bench`: check the checkpoints and user policies, open the results folder, run the pending
+jobs on the chosen backend, and append each trial's record the moment it arrives."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from tfs_cli.bench.jobs import Context
 from tfs_cli.bench.plan import BenchPlan, pending_jobs, pending_trials, resolve_checkpoints
 from tfs_cli.bench.records import COST, add_cost, open_results, save_summary
+from tfs_cli.bench.user import check_user_policies
 
 
 @dataclass
@@ -25,6 +26,7 @@ def run_bench(plan: BenchPlan, on_start: Callable[[int], None] | None = None,
     """Run every trial of `plan` without a record. `on_start(pending trials)` is called once the
     checks have passed, `on_record(record)` after each new record is on disk."""
     plan.checkpoints = resolve_checkpoints(plan)           # every missing checkpoint named before anything runs
+    check_user_policies(plan.policies, plan.cells, plan.preset)
     if plan.backend == "ray":
         from tfs_cli.bench.ray_backend import import_ray
 

@@ -24,10 +24,15 @@ RESULTS = Path("results")
 
 def bench(
     methods: str = typer.Option(None, "--methods", help="Methods, comma-separated (expert: the scripted demonstrators; "
-                                "zero, mean, replay: the reference rows). Default: tacforesight (none with --ablations)."),
+                                "zero, mean, replay: the reference rows). Default: tacforesight (none with --ablations "
+                                "or --policy)."),
     baselines: str = typer.Option("", "--baselines", help="Baselines to add: dp,dp_tf,kinedex,foar,rdp or all."),
     ablations: str = typer.Option("", "--ablations", help="Table III variants to add on wiping, wiping_p and "
                                   "swiping_p (with tacforesight), comma-separated or all."),
+    policy: str = typer.Option(None, "--policy", help="Bench your own policy: module.path:factory or file.py:factory; "
+                               "factory(setting, preset) returns an object with reset(seeds) and act(observation)."),
+    name: str = typer.Option(None, "--name", help="Method name the --policy is recorded under. Default: the "
+                             "factory's name."),
     tasks: str = typer.Option("all", "--tasks", help="Task settings, comma-separated, or all (Table I's eight)."),
     trials: int = typer.Option(None, "--trials", min=1, help="Trials per method and setting. Default: the preset's (20)."),
     runs: Path = typer.Option(Path("runs"), "--runs", help="Folder holding policy/<method>/<setting>/ checkpoints."),
@@ -46,6 +51,7 @@ def bench(
     """Roll out every method on every task setting for --trials paired trials; one JSON line per trial."""
     from tfs_cli.bench.plan import BenchPlan, parse_list, plan_cells
     from tfs_cli.bench.run import run_bench
+    from tfs_cli.bench.user import user_policy
     from tfs_cli.names import ABLATIONS, BASELINES, METHODS, OURS, SETTINGS
     from tfs_cli.sim.tasks.spec import load_task_spec, task_names
 
@@ -53,8 +59,12 @@ def bench(
         raise TfsError(f"--backend {backend!r}: use local or ray")
     if videos not in ("none", "failures", "all"):
         raise TfsError(f"--videos {videos!r}: use failures, all or none")
-    chosen = parse_list(methods or ("" if ablations else OURS), METHODS, "--methods")
+    if name and not policy:
+        raise TfsError("--name names a --policy: give the --policy too")
+    user = user_policy(policy, name) if policy else None
+    chosen = parse_list(methods or ("" if ablations or user else OURS), METHODS, "--methods")
     chosen += [b for b in parse_list(baselines, BASELINES, "--baselines", BASELINES) if b not in chosen]
+    chosen += [user.name] if user else []
     settings = parse_list(tasks, tuple(task_names()), "--tasks", SETTINGS)
     cells = plan_cells(chosen, parse_list(ablations, ABLATIONS, "--ablations", ABLATIONS), settings)
     if not cells:
@@ -65,7 +75,7 @@ def bench(
                      preset_name=preset, preset=config, out=_results_folder(out, resume), runs=runs,
                      trials=trials or sizes["trials"], seed_base=sizes["seed_base"] if seed_base is None else seed_base,
                      batch=sizes["batch"], workers=workers, backend=backend, ray_address=ray_address, videos=videos,
-                     resume=resume)
+                     resume=resume, policies={user.name: user} if user else {})
     console = Console()
     board = _Board(plan)
     live = Live(console=console, refresh_per_second=2)

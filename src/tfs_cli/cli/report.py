@@ -73,7 +73,7 @@ def report(
     methods = {x.method for x in trials if x.setting in names.SETTINGS}
     tables = []
     table1 = table3 = None
-    if methods & {*names.TABLE_I_METHODS, *names.UNRANKED}:
+    if methods - set(names.ABLATIONS):                 # the Table I methods, expert, references, user policies
         table1 = t.table_one(trials, metric, with_paper)
         tables += [table1] + ([t.table_paired(trials, table1, metric)] if paired else [])
     if evals:

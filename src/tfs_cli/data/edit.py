@@ -20,7 +20,7 @@ import numpy as np
 from tfs_cli.data.manifest import EPISODES, MANIFEST, EpisodeEntry, Manifest, remove_temporaries, scan, warn
 from tfs_cli.data.schema import one_schema, source_schemas
 from tfs_cli.data.store import valid_episodes
-from tfs_cli.errors import TfsError
+from tfs_cli.errors import TfsError, file_error
 
 
 def _open(folder: Path, left_out: str) -> Manifest:
@@ -41,7 +41,10 @@ def merge(sources: list[Path], out: Path) -> Manifest:
                          for s, m in zip(sources, manifests, strict=True)}, "be merged", "keep separate datasets")
     tmp = out.with_name(f".{out.name}.tmp")
     shutil.rmtree(tmp, ignore_errors=True)
-    (tmp / EPISODES).mkdir(parents=True)
+    try:
+        (tmp / EPISODES).mkdir(parents=True)
+    except OSError as exc:
+        raise (file_error(exc, out) or exc) from None
     first = manifests[0]
     merged = Manifest(task="+".join(dict.fromkeys(m.task for m in manifests)),
                       setting="+".join(dict.fromkeys(m.setting for m in manifests)), preset=first.preset,

@@ -46,6 +46,11 @@ def _values(trials: list[Trial], metric: str) -> np.ndarray:
                      for t in trials])
 
 
+def user_rows(trials: list[Trial]) -> list[str]:
+    """Methods the package does not name (`tfs bench --policy`) with records on Table I's settings, sorted."""
+    return sorted({t.method for t in trials if t.setting in SETTINGS} - set(TITLES))
+
+
 def unranked_rows(trials: list[Trial], settings) -> list[str]:
     """The expert and reference methods with records on `settings`, in UNRANKED's order."""
     present = {t.method for t in trials if t.setting in settings}
@@ -55,7 +60,7 @@ def unranked_rows(trials: list[Trial], settings) -> list[str]:
 def _row(method: str, cells: dict[str, Cell], previous: list[Row]) -> Row:
     """A table row; an expert or reference row is not ranked, and the first of them has the rule above."""
     unranked = method in UNRANKED
-    return Row(method, TITLES[method], cells, rule_above=unranked and all(r.ranked for r in previous),
+    return Row(method, TITLES.get(method, method), cells, rule_above=unranked and all(r.ranked for r in previous),
                ranked=not unranked)
 
 
@@ -79,14 +84,16 @@ def _interval_note(metric: str) -> str:
 
 
 def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = False) -> Table:
-    """Paper Table I: the baselines and Ours on the five nominal and three perturbation settings, plus averages."""
+    """Paper Table I: the baselines, Ours and any user policies (ranked) on the five nominal and three
+    perturbation settings, plus averages; the expert and reference rows below them."""
     grouped = group_trials(trials)
     what = "Success rate" if metric == "success" else "Completion score"
     columns = [Column(k, v, group="Contact-Rich Manipulation Tasks") for k, v in NOMINAL.items()]
     columns += [Column(k, v, group="In-Process Perturbation Tasks") for k, v in PERTURBED.items()]
     columns += [Column("avg_nominal", "Nominal", group="Average"), Column("avg_perturbation", "Perturbation",
                                                                           group="Average")]
-    methods = [*TABLE_I_METHODS, *unranked_rows(trials, SETTINGS)]
+    users = user_rows(trials)
+    methods = [*TABLE_I_METHODS, *users, *unranked_rows(trials, SETTINGS)]
     rows = []
     for method in methods:
         values = {s: _values(grouped.get((method, s), []), metric) for s in SETTINGS}
@@ -107,6 +114,8 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
     table.notes.append("Average: mean of the row's column means over the five nominal / three perturbation settings "
                        "(stratified bootstrap interval, or Wilson on the pooled trials when all are 0/1 with equal "
                        "counts; – unless every column has trials).")
+    if users:
+        table.notes.append(f"Policies benched with tfs bench --policy, under their names: {', '.join(users)}.")
     if EXPERT in methods:
         table.notes.append("Expert: the scripted demonstrators, the ceiling the task settings allow (not ranked).")
     if set(methods) & set(REFERENCES):
@@ -260,12 +269,6 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
 
 
 def unknown_names(trials: list[Trial]) -> list[str]:
-    """Warnings for records whose method or setting no table knows."""
-    methods = sorted({t.method for t in trials} - set(TITLES))
+    """Warnings for records whose setting no table knows (a user policy's method is a Table I row)."""
     settings = sorted({t.setting for t in trials} - set(SETTINGS))
-    notes = []
-    if methods:
-        notes.append(f"methods no table shows (rates only): {', '.join(methods)}")
-    if settings:
-        notes.append(f"settings no table shows: {', '.join(settings)}")
-    return notes
+    return [f"settings no table shows: {', '.join(settings)}"] if settings else []
