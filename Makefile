@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install test lint demo probe bench-sim bench-collect bench-experts bench-wm-conditions bench-table1 bench-references \
+.PHONY: install test lint demo probe bench-sim bench-collect bench-experts bench-wm-conditions bench-table1 bench-references bench-behaviour \
         docs-figures clean
 
 install: $(BIN)/tfs
@@ -74,6 +74,11 @@ bench-references: install
 	  --workers 2
 	$(BIN)/tfs report out/refs/results --format markdown
 	$(BIN)/tfs report out/refs/results --format markdown --metric success
+
+# the fingerprint of fixed-seed behaviour (store, training metrics, bench records) against the
+# recorded one: a restructuring must leave it identical (rewrite it with --write after a wanted change)
+bench-behaviour: install
+	$(BIN)/python benchmarks/behaviour_check.py --check benchmarks/behaviour.json
 
 # regenerate every picture in docs/img
 docs-figures: install
