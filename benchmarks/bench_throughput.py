@@ -26,10 +26,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np  # noqa: E402
 
 from tfs_cli.bench.plan import SETTINGS, BenchPlan  # noqa: E402
-from tfs_cli.bench.records import TRIALS, read_trials  # noqa: E402
 from tfs_cli.bench.run import run_bench  # noqa: E402
 from tfs_cli.config import load_preset  # noqa: E402
 from tfs_cli.sim.tasks.spec import load_task_spec  # noqa: E402
+from tfs_cli.trials import read_records  # noqa: E402
+from tfs_cli.workspace import TRIALS  # noqa: E402
 
 TABLE_I = 960
 
@@ -77,7 +78,7 @@ def measure(mode: str, settings: list[str], trials: int, workers: int, preset: s
         cpu, start = children_cpu(), time.perf_counter()
         stats = run_bench(plan)
         wall, cpu = time.perf_counter() - start, children_cpu() - cpu
-        records = read_trials(plan.out / TRIALS)
+        records = read_records(plan.out / TRIALS)[0]
     n = len(records)
     split = {k: v / n for k, v in stats.cost.items()}
     return {"mode": mode, "workers": workers, "batch": plan.batch, "trials": n, "wall_s": wall, "trials_per_s": n / wall,

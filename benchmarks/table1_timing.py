@@ -26,7 +26,7 @@ from collections import defaultdict
 from pathlib import Path
 
 from tfs_cli.bench.plan import policy_folder
-from tfs_cli.names import SETTINGS, TABLE_I_METHODS
+from tfs_cli.vocabulary import SETTINGS, TABLE_I_METHODS
 
 
 def stand_in_runs(runs: Path, staged: Path) -> dict[str, str]:

@@ -13,13 +13,14 @@ import pytest
 from tests.helpers import run
 from tfs_cli.bench.expert import ExpertPolicy
 from tfs_cli.bench.plan import BenchPlan, pending_jobs
-from tfs_cli.bench.records import TRIALS, read_trials, without_wall_clock
 from tfs_cli.bench.rollout import CameraPool, run_trials
 from tfs_cli.bench.run import run_bench
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
 from tfs_cli.sim.episode import Recorder
 from tfs_cli.sim.tasks.spec import load_task_spec
+from tfs_cli.trials import read_records, without_wall_clock
+from tfs_cli.workspace import TRIALS
 
 BASE = 100000
 
@@ -132,7 +133,7 @@ def test_one_or_two_workers_and_a_resume_give_the_same_records(tmp_path):
     cells = [("dp", "wiping"), ("kinedex", "wiping"), ("dp", "swiping")]
     specs = {"wiping": short("wiping", 1.0), "swiping": short("swiping", 1.0)}
     run_bench(make_plan(tmp_path, "one", cells, specs))
-    one = read_trials(tmp_path / "one" / TRIALS)
+    one = read_records(tmp_path / "one" / TRIALS)[0]
     assert len(one) == 9 and all(r["failure"] == "timeout" and r["episode_frames"] == 30 for r in one)
     seeds = {(r["setting"], r["trial"]): r["seed"] for r in one if r["method"] == "dp"}
     assert all(seeds["wiping", r["trial"]] == r["seed"] == BASE + r["trial"] for r in one)     # paired trials
@@ -140,7 +141,7 @@ def test_one_or_two_workers_and_a_resume_give_the_same_records(tmp_path):
     assert all(0 <= r["latency_ms"]["mean"] <= r["latency_ms"]["max"] for r in one)
 
     run_bench(make_plan(tmp_path, "two", cells, specs, workers=2, videos="failures"))
-    assert by_trial(read_trials(tmp_path / "two" / TRIALS)) == by_trial(one)
+    assert by_trial(read_records(tmp_path / "two" / TRIALS)[0]) == by_trial(one)
     assert len(list((tmp_path / "two" / "videos").rglob("trial_*.mp4"))) == 9
 
     killed = tmp_path / "killed"                     # a kill after one record, mid-way through the second
@@ -151,7 +152,7 @@ def test_one_or_two_workers_and_a_resume_give_the_same_records(tmp_path):
     with pytest.raises(TfsError, match="--resume"):
         run_bench(make_plan(tmp_path, "killed", cells, specs))
     run_bench(make_plan(tmp_path, "killed", cells, specs, resume=True))
-    resumed = read_trials(killed / TRIALS)
+    resumed = read_records(killed / TRIALS)[0]
     assert by_trial(resumed) == by_trial(one) and len(resumed) == 9
     assert (tmp_path / "latest").resolve() == killed.resolve()
     (tmp_path / "runs/policy/dp/wiping/model.safetensors").write_bytes(b"retrained")
@@ -168,7 +169,7 @@ def test_a_resumed_block_runs_in_its_original_batch(tmp_path):
 def test_a_worker_that_dies_fails_only_its_trial(tmp_path):
     plan = make_plan(tmp_path, "crash", [("rdp", "swiping")], {"swiping": short("swiping", 1.0)}, trials=2)
     run_bench(plan)
-    records = {r["trial"]: r for r in read_trials(plan.out / TRIALS)}
+    records = {r["trial"]: r for r in read_records(plan.out / TRIALS)[0]}
     assert records[1]["failure"] == "worker process died (exit code 3)" and not records[1]["success"]
     assert records[0]["failure"] == "timeout" and records[0]["episode_frames"] == 30
 
@@ -215,7 +216,7 @@ def test_cli_runs_the_expert_and_resumes(tmp_path, capsys, monkeypatch):
     args = ["bench", "--methods", "expert", "--tasks", "locking", "--trials", "1", "--preset", "test", "--workers", "1"]
     code, out, _ = run(capsys, *args, "--out", "results/first")
     assert code == 0 and "100%" in out and "per trial: simulation" in out
-    (record,) = read_trials(tmp_path / "results/first" / TRIALS)
+    (record,) = read_records(tmp_path / "results/first" / TRIALS)[0]
     assert record["score"] == 1.0 and record["success"] and record["seed"] == BASE and record["checkpoint"] is None
     plan = json.loads((tmp_path / "results/first/bench.json").read_text())
     assert plan["cells"] == [["expert", "locking"]] and plan["cost"]["expert/locking"]["trials"] == 1
@@ -223,7 +224,7 @@ def test_cli_runs_the_expert_and_resumes(tmp_path, capsys, monkeypatch):
     code, _, err = run(capsys, *args, "--out", "results/first")
     assert code == 2 and "--resume" in err
     assert run(capsys, *args, "--resume")[0] == 0                      # results/latest, nothing left to run
-    assert len(read_trials(tmp_path / "results/first" / TRIALS)) == 1
+    assert len(read_records(tmp_path / "results/first" / TRIALS)[0]) == 1
 
 
 def test_ray_missing_is_one_line(tmp_path, capsys, monkeypatch):
@@ -242,7 +243,7 @@ def test_ray_backend_on_a_local_instance(tmp_path, sim_cfg):
         run_bench(plan)
     finally:
         ray.shutdown()
-    records = {r["trial"]: r for r in read_trials(plan.out / TRIALS)}
+    records = {r["trial"]: r for r in read_records(plan.out / TRIALS)[0]}
     local = outcomes(ExpertPolicy(30), spec, sim_cfg, [(0, BASE), (1, BASE + 1)])
     for k in (0, 1):
         assert (records[k]["score"], records[k]["episode_frames"]) == (local[k].score, local[k].frames)

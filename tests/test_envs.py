@@ -12,12 +12,13 @@ from gymnasium.utils.env_checker import check_env
 
 from tests.helpers import run
 from tfs_cli.bench.expert import ExpertPolicy
-from tfs_cli.bench.records import TRIALS, read_trials, without_wall_clock
 from tfs_cli.bench.rollout import CameraPool, run_trials
 from tfs_cli.bench.user import make_user_policy, user_policy
 from tfs_cli.config import load_preset
 from tfs_cli.envs import ENV_IDS, TfsEnv, TfsVectorEnv
 from tfs_cli.sim.tasks.spec import load_task_spec
+from tfs_cli.trials import read_records, without_wall_clock
+from tfs_cli.workspace import TRIALS
 
 BASE = 100000
 TEST = {"preset": "test", "rgb": False}
@@ -159,7 +160,7 @@ def test_bench_policy_records_equal_the_builtin_method(tmp_path, capsys):
     args = ["bench", "--tasks", "locking", "--trials", "1", "--preset", "test", "--workers", "1"]
     assert run(capsys, *args, "--methods", "expert", "--out", str(tmp_path / "builtin"))[0] == 0
     assert run(capsys, *args, "--policy", "tests.user_policy:scripted", "--out", str(tmp_path / "user"))[0] == 0
-    (builtin,), (user,) = (read_trials(tmp_path / name / TRIALS) for name in ("builtin", "user"))
+    (builtin,), (user,) = (read_records(tmp_path / name / TRIALS)[0] for name in ("builtin", "user"))
     assert user["method"] == "scripted" and without_wall_clock(user) == without_wall_clock(builtin) | {"method": "scripted"}
     plan = json.loads((tmp_path / "user/bench.json").read_text())
     assert plan["policies"] == {"scripted": "tests.user_policy:scripted"}

@@ -7,7 +7,8 @@ from tfs_cli.config import load_preset
 from tfs_cli.models.force import ForceEncoder
 from tfs_cli.models.predictor import AdaLNZeroBlock
 from tfs_cli.models.sigreg import sigreg
-from tfs_cli.models.wm import CONDITIONS, TacForceWM
+from tfs_cli.models.wm import TacForceWM
+from tfs_cli.vocabulary import WM_CONDITIONS
 
 
 def test_force_encoder_is_causal():
@@ -46,7 +47,7 @@ def test_paper_preset_has_the_papers_size():
     assert abs(sum(p.numel() for p in model.parameters()) / 1e6 - 11.8) <= 0.3
 
 
-@pytest.mark.parametrize("condition", CONDITIONS)
+@pytest.mark.parametrize("condition", WM_CONDITIONS)
 def test_every_condition_runs_and_the_loss_backpropagates(condition):
     cfg = load_preset("test")["wm"]
     model = TacForceWM(cfg, condition)

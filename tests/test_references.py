@@ -14,13 +14,14 @@ import yaml
 from tests.helpers import run, start_episode
 from tfs_cli.bench.jobs import Context, run_job
 from tfs_cli.bench.plan import Job
-from tfs_cli.bench.records import TRIALS, read_trials
 from tfs_cli.bench.rollout import run_trials
 from tfs_cli.config import load_preset
 from tfs_cli.data.store import TrainingStore, build_store
 from tfs_cli.policies.reference import ReplayPolicy, ZeroPolicy, load_reference
 from tfs_cli.sim.actions import command_from_action, tcp_pose
 from tfs_cli.sim.tasks.spec import load_task_spec
+from tfs_cli.trials import read_records
+from tfs_cli.workspace import TRIALS
 
 BASE = 100000
 
@@ -145,7 +146,7 @@ def test_bench_and_report_the_reference_rows(store, tmp_path, capsys, monkeypatc
     code, out, err = run(capsys, "bench", "--methods", "zero,replay", "--tasks", "swiping", "--trials", "1",
                          "--runs", "runs", "--out", "r", "--preset", "test", "--workers", "1")
     assert code == 0, err
-    records = {r["method"]: r for r in read_trials(tmp_path / "r" / TRIALS)}
+    records = {r["method"]: r for r in read_records(tmp_path / "r" / TRIALS)[0]}
     assert records["zero"]["checkpoint"] is None and records["zero"]["score"] < 0.5
     assert records["replay"]["checkpoint"].startswith("sha256:")
 

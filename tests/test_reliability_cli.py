@@ -10,10 +10,12 @@ import pytest
 
 from tests.helpers import run
 from tfs_cli.atomic import atomic_path
-from tfs_cli.bench.records import PLAN, TRIALS, Outcome, TrialLog, make_record, read_trials
+from tfs_cli.bench.records import Outcome, TrialLog
 from tfs_cli.cli.app import main
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError, file_error
+from tfs_cli.trials import make_record, read_records
+from tfs_cli.workspace import PLAN, TRIALS
 
 ROOT = os.geteuid() == 0                          # root writes anywhere: no read-only folder to test
 
@@ -215,7 +217,7 @@ def test_bench_on_a_full_disk_leaves_no_torn_record_and_resumes(tmp_path, capsys
         one_line(run(capsys, *bench(out)), f"cannot write {out / TRIALS}: No space left on device")
     assert (out / TRIALS).read_bytes() == b"" and (out / PLAN).exists() and not leftovers(out)
     assert run(capsys, *bench(out, "--resume"))[0] == 0
-    assert len(read_trials(out / TRIALS)) == 1
+    assert len(read_records(out / TRIALS)[0]) == 1
     assert json.loads((out / PLAN).read_text())["cost"]["expert/locking"]["trials"] == 1
 
 
@@ -234,7 +236,7 @@ def test_a_full_disk_at_the_start_of_a_bench_leaves_nothing(tmp_path, capsys, mo
         one_line(run(capsys, *bench(out)), f"cannot write {out / PLAN}: No space left on device")
     assert list(out.iterdir()) == []
     assert run(capsys, *bench(out, "--resume"))[0] == 0
-    assert len(read_trials(out / TRIALS)) == 1
+    assert len(read_records(out / TRIALS)[0]) == 1
 
 
 def test_a_folder_left_by_a_failed_start_is_taken(tmp_path, capsys):
@@ -243,7 +245,7 @@ def test_a_folder_left_by_a_failed_start_is_taken(tmp_path, capsys):
     (out / TRIALS).write_bytes(b"")                          # what a full disk left before bench.json
     (out / f".{PLAN}.abc123.tmp.json").write_text('{"tru')   # a kill while writing bench.json
     assert run(capsys, *bench(out, "--resume"))[0] == 0
-    assert len(read_trials(out / TRIALS)) == 1 and not leftovers(out)
+    assert len(read_records(out / TRIALS)[0]) == 1 and not leftovers(out)
 
 
 # --- bench.json after a kill ---------------------------------------------------------------------

@@ -15,10 +15,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tfs_cli.bench.plan import BenchPlan, Job, policy_folder
-from tfs_cli.bench.records import VIDEOS, Outcome, cost_of, make_record
+from tfs_cli.bench.records import Outcome, cost_of
 from tfs_cli.bench.user import UserPolicy, make_user_policy
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.names import EXPERT, REFERENCES
+from tfs_cli.trials import make_record
+from tfs_cli.vocabulary import EXPERT, REFERENCES
+from tfs_cli.workspace import VIDEOS
 
 Emit = Callable[[dict, dict], None]        # (record, cost) of one trial
 

@@ -18,7 +18,7 @@ from tfs_cli.bench.seeds import check_disjoint, run_meta, trial_seed
 from tfs_cli.bench.user import UserPolicy
 from tfs_cli.checkpoints import checkpoint_hash
 from tfs_cli.errors import TfsError
-from tfs_cli.names import ABLATION_SETTINGS, NO_CHECKPOINT, OURS
+from tfs_cli.vocabulary import ABLATION_SETTINGS, NO_CHECKPOINT, OURS
 
 
 @dataclass(frozen=True)

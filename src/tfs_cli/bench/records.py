@@ -5,7 +5,7 @@ A kill can leave at most one torn last line; opening the log cuts it off, and `-
 only the trials without a record. A full disk leaves no torn line (the log is cut back to its
 last record). bench.json is written before the log and rewritten after every record; its
 per-cell `trials` are counted from the records, `timed` those whose cost it sums (a kill between
-a record and the rewrite leaves one untimed). Records are built in docs/interfaces.md's field order.
+a record and the rewrite leaves one untimed). The records' schema is `tfs_cli.trials`.
 """
 
 from __future__ import annotations
@@ -19,18 +19,16 @@ from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from tfs_cli import __version__
 from tfs_cli.atomic import remove_temporaries, write_json
 from tfs_cli.bench.plan import BenchPlan
 from tfs_cli.errors import TfsError, file_error
+from tfs_cli.trials import read_records
+from tfs_cli.workspace import LATEST, PLAN, TRIALS
 
 if TYPE_CHECKING:
     from tfs_cli.data.episode import Episode
 
-TRIALS, PLAN, VIDEOS = "trials.jsonl", "bench.json", "videos"
-WALL_CLOCK = ("wall_seconds", "latency_ms", "replan_latency_ms")     # differ between identical runs
 COST = ("setup_s", "sim_s", "policy_s")
 
 
@@ -55,49 +53,8 @@ class Outcome:
     episode: Episode | None = None             # the frames, when kept for a video
 
 
-def make_record(method: str, setting: str, task: str, outcome: Outcome, checkpoint: str | None,
-                frame_hz: int) -> dict:
-    """The trials.jsonl line of one trial."""
-    o = outcome
-    return {"method": method, "setting": setting, "task": task, "trial": o.trial, "seed": o.seed,
-            "score": o.score, "success": o.success, "stage": o.stage, "perturbation_time": o.perturbation_time,
-            "recovery_time": o.recovery_time, "episode_frames": o.frames, "sim_seconds": o.frames / frame_hz,
-            "wall_seconds": round(o.setup_s + o.sim_s + o.policy_s, 4), "latency_ms": _quantiles(o.latencies),
-            "replan_latency_ms": _quantiles(o.replans), "failure": o.failure, "checkpoint": checkpoint,
-            "tfs_version": __version__}
-
-
 def cost_of(outcome: Outcome) -> dict[str, float]:
     return {key: getattr(outcome, key) for key in COST}
-
-
-def _quantiles(seconds: list[float]) -> dict[str, float] | None:
-    if not seconds:
-        return None
-    ms = np.asarray(seconds) * 1000
-    return {name: round(float(np.percentile(ms, q)), 3) for name, q in (("p50", 50), ("p90", 90), ("p99", 99))} | {
-        "max": round(float(ms.max()), 3), "mean": round(float(ms.mean()), 3)}
-
-
-def without_wall_clock(record: dict) -> dict:
-    return {k: v for k, v in record.items() if k not in WALL_CLOCK}
-
-
-def read_trials(path: Path) -> list[dict]:
-    """The complete records of a trials.jsonl (a torn last line is left out)."""
-    if not path.exists():
-        return []
-    lines = path.read_bytes().split(b"\n")[:-1]          # the part after the last newline is torn or empty
-    records = []
-    for number, line in enumerate(lines, 1):
-        try:
-            record = json.loads(line)
-        except ValueError:
-            record = None
-        if not isinstance(record, dict) or not {"method", "setting", "trial"} <= record.keys():
-            raise TfsError(f"line {number} of {path} is not a trial record: repair or delete it, then --resume")
-        records.append(record)
-    return records
 
 
 class TrialLog:
@@ -147,7 +104,7 @@ def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int]], 
     elif not _blank(out):
         raise TfsError(f"{out} exists and is not a tfs bench folder: choose an empty or new --out")
     remove_temporaries(out)
-    records = read_trials(out / TRIALS)
+    records, _ = read_records(out / TRIALS)
     _recount(summary, records)
     write_json(out / PLAN, summary)
     log = TrialLog(out / TRIALS)
@@ -233,8 +190,8 @@ def save_summary(out: Path, summary: dict) -> None:
 
 def point_latest(out: Path) -> None:
     """Make `<out's parent>/latest` a link to `out`, replaced atomically."""
-    latest = out.parent / "latest"
-    if out.name == "latest" or (latest.exists() and not latest.is_symlink()):      # never replace a real folder
+    latest = out.parent / LATEST
+    if out.name == LATEST or (latest.exists() and not latest.is_symlink()):      # never replace a real folder
         return
     tmp = out.parent / f".latest.{os.getpid()}.{time.monotonic_ns()}"
     tmp.symlink_to(out.name)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tfs_cli.errors import TfsError, first_line
-from tfs_cli.names import METHODS
+from tfs_cli.vocabulary import METHODS
 
 NAME = re.compile(r"\w[\w.-]*")        # a method name: a folder of videos/ and a record's `method`
 DOTTED = re.compile(r"\w+(\.\w+)*")

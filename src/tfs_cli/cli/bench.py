@@ -18,6 +18,7 @@ from rich.text import Text
 from tfs_cli.cli.common import OVERRIDES, PRESET
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
+from tfs_cli.workspace import TRIALS
 
 RESULTS = Path("results")
 
@@ -52,8 +53,8 @@ def bench(
     from tfs_cli.bench.plan import BenchPlan, parse_list, plan_cells
     from tfs_cli.bench.run import run_bench
     from tfs_cli.bench.user import user_policy
-    from tfs_cli.names import ABLATIONS, BASELINES, METHODS, OURS, SETTINGS
     from tfs_cli.sim.tasks.spec import load_task_spec, task_names
+    from tfs_cli.vocabulary import ABLATIONS, BASELINES, METHODS, OURS, SETTINGS
 
     if backend not in ("local", "ray"):
         raise TfsError(f"--backend {backend!r}: use local or ray")
@@ -123,9 +124,9 @@ class _Board:
         self.started, self.new, self.pending = time.perf_counter(), 0, 0
 
     def start(self, pending: int) -> None:
-        from tfs_cli.bench.records import TRIALS, read_trials
+        from tfs_cli.trials import read_records
 
-        for record in read_trials(self.plan.out / TRIALS):
+        for record in read_records(self.plan.out / TRIALS)[0]:
             self.scores[record["method"], record["setting"]].append(record["score"])
         self.started, self.pending = time.perf_counter(), pending
 
@@ -171,4 +172,4 @@ def _summary(console: Console, plan, board: _Board, stats) -> None:
         parts = ", ".join(f"{name} {cost[key] / stats.trials:.2f} s ({100 * cost[key] / total:.0f}%)" for key, name in
                           (("sim_s", "simulation"), ("policy_s", "inference"), ("setup_s", "setup")))
         console.print(f"per trial: {parts}")
-    console.print(f"records: {plan.out / 'trials.jsonl'} ({sum(len(v) for v in board.scores.values())} trials)")
+    console.print(f"records: {plan.out / TRIALS} ({sum(len(v) for v in board.scores.values())} trials)")

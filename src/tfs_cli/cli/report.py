@@ -51,7 +51,7 @@ def report(
     metric: str = typer.Option("score", "--metric", help="score (completion score) or success (success rate)."),
 ) -> None:
     """Tables I–III, inference rates and (--paired) significance tests, with 95% intervals."""
-    from tfs_cli import names
+    from tfs_cli import vocabulary
     from tfs_cli.atomic import atomic_path
     from tfs_cli.report import tables as t
     from tfs_cli.report.figures import table_chart
@@ -70,15 +70,15 @@ def report(
     if not trials and not evals:
         raise TfsError(f"{', '.join(map(str, sources))}: no trial records yet: let the benchmark finish a trial, "
                        "or give other result folders")
-    methods = {x.method for x in trials if x.setting in names.SETTINGS}
+    methods = {x.method for x in trials if x.setting in vocabulary.SETTINGS}
     tables = []
     table1 = table3 = None
-    if methods - set(names.ABLATIONS):                 # the Table I methods, expert, references, user policies
+    if methods - set(vocabulary.ABLATIONS):                 # the Table I methods, expert, references, user policies
         table1 = t.table_one(trials, metric, with_paper)
         tables += [table1] + ([t.table_paired(trials, table1, metric)] if paired else [])
     if evals:
         tables.append(t.table_two(evals, with_paper))
-    if methods & set(names.ABLATIONS):
+    if methods & set(vocabulary.ABLATIONS):
         table3 = t.table_three(trials, metric, with_paper)
         tables += [table3] + ([t.table_paired(trials, table3, metric)] if paired else [])
     rates = t.table_rates(trials, with_paper)

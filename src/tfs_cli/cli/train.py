@@ -116,11 +116,11 @@ def train_wm(
     preset: str = PRESET,
     overrides: list[str] = OVERRIDES,
 ) -> None:
-    from tfs_cli.models.wm import CONDITIONS
     from tfs_cli.train.wm import train_wm as run_training
+    from tfs_cli.vocabulary import WM_CONDITIONS
 
-    if condition not in CONDITIONS:
-        raise TfsError(f"unknown --condition {condition!r}: use one of {', '.join(CONDITIONS)}")
+    if condition not in WM_CONDITIONS:
+        raise TfsError(f"unknown --condition {condition!r}: use one of {', '.join(WM_CONDITIONS)}")
     cfg = load_preset(preset, overrides or [])
     device = _init_distributed(device)
     if (out / "model.safetensors").exists() and not resume:
@@ -162,21 +162,20 @@ def train_policy(
     preset: str = PRESET,
     overrides: list[str] = OVERRIDES,
 ) -> None:
-    from tfs_cli.names import REFERENCES, ZERO
     from tfs_cli.policies.registry import get_method
-    from tfs_cli.sim.tasks.registry import TASK_SETTINGS
     from tfs_cli.train.policy import train_policy as run_training
     from tfs_cli.train.policy import training_tasks
+    from tfs_cli.vocabulary import REFERENCES, SETTINGS, ZERO
 
     if method == ZERO:
         Console(soft_wrap=True).print("zero needs no training: `tfs bench --methods zero` runs it without a run folder")
         return
     spec = None if method in REFERENCES else get_method(method)
     cfg = load_preset(preset, overrides or [])
-    if task is not None and task not in TASK_SETTINGS:
-        raise TfsError(f"unknown --task {task!r}: use one of {', '.join(TASK_SETTINGS)}")
+    if task is not None and task not in SETTINGS:
+        raise TfsError(f"unknown --task {task!r}: use one of {', '.join(SETTINGS)}")
     out = out or Path("runs/policy") / method / (task or "all")
-    task = task or (out.name if out.name in TASK_SETTINGS else None)
+    task = task or (out.name if out.name in SETTINGS else None)
     if (out / "model.safetensors").exists() and not resume:
         raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
     if spec is None:

@@ -1,7 +1,7 @@
 """The benchmark's task settings as Gymnasium environments (docs/envs.md).
 
 Importing this package registers `tfs/<Setting>-v0` for the eight settings of Table I
-(`tfs/Wiping-v0` … `tfs/Adjustment-P-v0`, the names of `tfs_cli.names.SETTINGS`):
+(`tfs/Wiping-v0` … `tfs/Adjustment-P-v0`, the names of `tfs_cli.vocabulary.SETTINGS`):
 
     import gymnasium as gym
     import tfs_cli.envs  # noqa: F401
@@ -19,10 +19,9 @@ from gymnasium.envs.registration import register, registry  # noqa: E402
 
 from tfs_cli.envs.env import TfsEnv  # noqa: E402
 from tfs_cli.envs.vector import TfsVectorEnv  # noqa: E402
-from tfs_cli.names import SETTINGS  # noqa: E402
-from tfs_cli.sim.tasks.registry import TASK_SETTINGS  # noqa: E402
+from tfs_cli.vocabulary import SETTINGS  # noqa: E402
 
-ENV_IDS = {setting: f"tfs/{SETTINGS[setting]}-v0" for setting in TASK_SETTINGS}    # setting → env id
+ENV_IDS = {setting: f"tfs/{title}-v0" for setting, title in SETTINGS.items()}    # setting → env id
 
 for _setting, _id in ENV_IDS.items():
     if _id not in registry:

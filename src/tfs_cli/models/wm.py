@@ -17,8 +17,7 @@ from tfs_cli.models.force import ForceEncoder
 from tfs_cli.models.predictor import LatentPredictor
 from tfs_cli.models.sigreg import sigreg
 from tfs_cli.models.tactile import TactileTokenizer
-
-CONDITIONS = ("wrench", "state", "rgb", "none")
+from tfs_cli.vocabulary import WM_CONDITIONS
 
 
 class ImageCondition(nn.Module):
@@ -40,8 +39,8 @@ class ImageCondition(nn.Module):
 class TacForceWM(nn.Module):
     def __init__(self, cfg: dict, condition: str = "wrench", state_dim: int = 17):
         super().__init__()
-        if condition not in CONDITIONS:
-            raise ValueError(f"condition must be one of {CONDITIONS}")
+        if condition not in WM_CONDITIONS:
+            raise ValueError(f"condition must be one of {tuple(WM_CONDITIONS)}")
         dim, self.horizon, self.offset, self.condition = cfg["dim"], cfg["horizon"], cfg["offset"], condition
         tok, force, pred = cfg["tokenizer"], cfg["force"], cfg["predictor"]
         self.tokenizer = TactileTokenizer(dim, tok["channels"], tok["levels"], tok["layers"], tok["heads"])

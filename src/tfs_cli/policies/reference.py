@@ -21,7 +21,7 @@ from safetensors.numpy import load_file, save_file
 
 from tfs_cli.atomic import atomic_path
 from tfs_cli.errors import TfsError
-from tfs_cli.names import MEAN, REPLAY, ZERO
+from tfs_cli.vocabulary import MEAN, REPLAY, ZERO
 
 ACTION_DIM = 7
 WIDTH = 6           # the gripper channel of an action (absolute width, m)

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from tfs_cli.models.policy import VARIANTS, ChunkPolicy, TacForeSight
-from tfs_cli.names import BASELINES
+from tfs_cli.vocabulary import BASELINES
 
 
 @dataclass(frozen=True)

@@ -106,9 +106,9 @@ class ChunkRuntime:
 
 def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = None):
     """The runtime policy of a `tfs train policy` run folder (a reference method's included)."""
-    from tfs_cli.names import REFERENCES
     from tfs_cli.policies.registry import get_method
     from tfs_cli.train.loop import Run
+    from tfs_cli.vocabulary import REFERENCES
 
     folder = Path(folder)
     if not (folder / "model.safetensors").exists() or not (folder / "config.yaml").exists():

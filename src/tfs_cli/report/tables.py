@@ -6,20 +6,6 @@ from collections import defaultdict
 
 import numpy as np
 
-from tfs_cli.names import (
-    ABLATION_SETTINGS,
-    ABLATIONS,
-    EXPERT,
-    NOMINAL,
-    OURS,
-    PERTURBED,
-    REFERENCES,
-    SETTINGS,
-    TABLE_I_METHODS,
-    TABLE_III_METHODS,
-    TITLES,
-    UNRANKED,
-)
 from tfs_cli.report import paper, stats
 from tfs_cli.report.cells import (
     PAPER_TRIALS,
@@ -34,9 +20,23 @@ from tfs_cli.report.cells import (
     spread_cell,
 )
 from tfs_cli.report.records import Trial
+from tfs_cli.vocabulary import (
+    ABLATION_SETTINGS,
+    ABLATIONS,
+    EXPERT,
+    NOMINAL,
+    OURS,
+    PERTURBED,
+    REFERENCES,
+    SETTINGS,
+    TABLE_I_METHODS,
+    TABLE_III_METHODS,
+    TITLES,
+    UNRANKED,
+    WM_CONDITIONS,
+)
 
 RATE_ROWS = (*TABLE_I_METHODS, *ABLATIONS, *UNRANKED)  # the inference-rate table's row order
-WM_CONDITIONS = {"none": "w/o Condition", "rgb": "RGB Image", "state": "Robot State", "wrench": "Wrist Wrench"}
 
 
 def _values(trials: list[Trial], metric: str) -> np.ndarray:

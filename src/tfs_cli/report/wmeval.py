@@ -6,8 +6,8 @@ import json
 from pathlib import Path
 
 from tfs_cli.errors import TfsError
+from tfs_cli.vocabulary import WM_CONDITIONS
 
-CONDITIONS = ("none", "rgb", "state", "wrench")
 WRITERS = "`tfs eval wm --json FILE` or benchmarks/wm_conditions.py (OUT/results.json)"
 
 
@@ -37,8 +37,8 @@ def load_wm_evals(paths: list[Path]) -> tuple[dict[str, list[dict]], list[str]]:
             raise TfsError(f"--wm-eval {path} is not a JSON object: give a file written by {WRITERS}")
         for run in _runs(data, path):
             condition = run.get("condition") if isinstance(run, dict) else None
-            if condition not in CONDITIONS:
-                raise TfsError(f"--wm-eval {path}: condition {condition!r} is not one of {', '.join(CONDITIONS)}: "
+            if condition not in WM_CONDITIONS:
+                raise TfsError(f"--wm-eval {path}: condition {condition!r} is not one of {', '.join(WM_CONDITIONS)}: "
                                f"give a file written by {WRITERS}")
             for key in ("mse", "cosine", "kl_sym"):
                 if not isinstance(run.get(key), int | float) or isinstance(run.get(key), bool):

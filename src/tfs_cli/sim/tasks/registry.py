@@ -21,9 +21,6 @@ TASK_TYPES = {"wiping": (Wiping, WipingExpert), "swiping": (Swiping, SwipingExpe
               "locking": (Locking, LockingExpert), "primitives": (Primitives, PrimitivesExpert),
               "insertion": (Insertion, InsertionExpert), "adjustment": (Adjustment, AdjustmentExpert)}
 
-# the benchmark's task settings, in the column order of the paper's Table I (nominal | perturbation)
-TASK_SETTINGS = ("wiping", "swiping", "adjustment", "locking", "insertion", "wiping_p", "swiping_p", "adjustment_p")
-
 
 def make_task(spec: dict, seed: int) -> Task:
     """The task of `spec['type']` with its parameters drawn for `seed`."""

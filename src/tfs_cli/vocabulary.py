@@ -1,6 +1,7 @@
-"""The benchmark's vocabulary: every method and task setting by name, in the paper's table order,
-with the title its tables print. Imports nothing heavy, so the bench's main process and the
-report read it without loading torch; the policy registry builds its networks from these names."""
+"""The benchmark's vocabulary: every method, task setting and world-model condition by name, in the
+paper's table order, with the title its tables print. Imports nothing, so the bench's main process
+and the report read it without loading torch; the method registry, the task registry, the trainer
+and the tables all take their names from here."""
 
 from __future__ import annotations
 
@@ -27,3 +28,7 @@ NOMINAL = {"wiping": "Wiping", "swiping": "Swiping", "adjustment": "Adjustment",
 PERTURBED = {"wiping_p": "Wiping-P", "swiping_p": "Swiping-P", "adjustment_p": "Adjustment-P"}
 SETTINGS = {**NOMINAL, **PERTURBED}         # Table I's columns, left to right
 ABLATION_SETTINGS = ("wiping", "wiping_p", "swiping_p")   # Table III's columns
+
+# what the world model's predictor is conditioned on (Table II's rows, top to bottom)
+WM_CONDITIONS = {"none": "w/o Condition", "rgb": "RGB Image", "state": "Robot State", "wrench": "Wrist Wrench"}
+WRENCH = "wrench"                          # TacForeSight's condition, the default

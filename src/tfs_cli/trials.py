@@ -1,0 +1,121 @@
+"""The trial record: one JSON line of `results/<name>/trials.jsonl` per finished benchmark trial, its
+fields in docs/interfaces.md's order. `tfs bench` writes them (`make_record`) and reads them back to
+resume; `tfs report` reads them; both read with `read_records`, which checks each line against the schema.
+
+A line is complete once its newline is written: what follows the last newline is a torn write (a kill
+mid-record), left out with a warning; `tfs bench --resume` cuts it off.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from tfs_cli import __version__
+from tfs_cli.errors import TfsError
+
+SCHEMA = "docs/interfaces.md"
+WALL_CLOCK = ("wall_seconds", "latency_ms", "replan_latency_ms")     # differ between identical runs
+
+
+def make_record(method: str, setting: str, task: str, outcome, checkpoint: str | None, frame_hz: int) -> dict:
+    """The trials.jsonl line of one trial; `outcome` is how it went (`tfs_cli.bench.records.Outcome`)."""
+    o = outcome
+    return {"method": method, "setting": setting, "task": task, "trial": o.trial, "seed": o.seed,
+            "score": o.score, "success": o.success, "stage": o.stage, "perturbation_time": o.perturbation_time,
+            "recovery_time": o.recovery_time, "episode_frames": o.frames, "sim_seconds": o.frames / frame_hz,
+            "wall_seconds": round(o.setup_s + o.sim_s + o.policy_s, 4), "latency_ms": _quantiles(o.latencies),
+            "replan_latency_ms": _quantiles(o.replans), "failure": o.failure, "checkpoint": checkpoint,
+            "tfs_version": __version__}
+
+
+def _quantiles(seconds: list[float]) -> dict[str, float] | None:
+    if not seconds:
+        return None
+    ms = np.asarray(seconds) * 1000
+    return {name: round(float(np.percentile(ms, q)), 3) for name, q in (("p50", 50), ("p90", 90), ("p99", 99))} | {
+        "max": round(float(ms.max()), 3), "mean": round(float(ms.mean()), 3)}
+
+
+def without_wall_clock(record: dict) -> dict:
+    return {k: v for k, v in record.items() if k not in WALL_CLOCK}
+
+
+def _fail(where: str, problem: str) -> TfsError:
+    return TfsError(f"{where}: {problem}: fix or delete that line (one JSON trial record per line, see {SCHEMA})")
+
+
+def _number(obj: dict, name: str, where: str, optional: bool = False) -> None:
+    value = obj.get(name)
+    if value is None and optional:
+        return
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise _fail(where, f"'{name}' must be a finite number, got {value!r}")
+
+
+def _integer(obj: dict, name: str, where: str, optional: bool = False) -> None:
+    value = obj.get(name)
+    if value is None and optional:
+        return
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise _fail(where, f"'{name}' must be an integer, got {value!r}")
+
+
+def _latency(obj: dict, name: str, where: str) -> None:
+    value = obj.get(name) or {}
+    if not isinstance(value, dict):
+        raise _fail(where, f"'{name}' must be an object of milliseconds such as {{\"p50\": 1.1}}, got {value!r}")
+    for key in value:
+        if value[key] is not None:
+            _number(value, key, where)
+
+
+def check_record(obj: object, where: str) -> dict:
+    """`obj` when it is a trial record (the fields bench and report read have their types); else a
+    TfsError naming `where` and the field."""
+    if not isinstance(obj, dict):
+        raise _fail(where, f"expected a JSON object, got {type(obj).__name__}")
+    for name in ("method", "setting"):
+        if not isinstance(obj.get(name), str) or not obj[name]:
+            raise _fail(where, f"'{name}' must be a non-empty string, got {obj.get(name)!r}")
+    _number(obj, "score", where)
+    if not 0.0 <= obj["score"] <= 1.0:
+        raise _fail(where, f"'score' must lie in [0, 1], got {float(obj['score'])}")
+    if not isinstance(obj.get("success"), bool):
+        raise _fail(where, f"'success' must be true or false, got {obj.get('success')!r}")
+    _integer(obj, "trial", where)
+    _integer(obj, "seed", where)
+    _number(obj, "recovery_time", where, optional=True)
+    _integer(obj, "episode_frames", where, optional=True)
+    _latency(obj, "latency_ms", where)
+    _latency(obj, "replan_latency_ms", where)
+    return obj
+
+
+def read_records(path: Path) -> tuple[list[dict], list[str]]:
+    """The complete, checked records of a trials.jsonl in file order, and a warning for a torn last line;
+    blank lines are skipped. No file: no records."""
+    if not path.exists():
+        return [], []
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TfsError(f"{path} cannot be read ({exc.__class__.__name__}): check the file's permissions "
+                       "and that it is the benchmark's trials.jsonl") from None
+    *lines, torn = text.split("\n")
+    records = []
+    for number, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        where = f"{path} line {number}"
+        try:
+            obj = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise _fail(where, f"not JSON ({exc.msg})") from None
+        records.append(check_record(obj, where))
+    warnings = [f"{path} line {len(lines) + 1}: skipped a torn last line (the benchmark was stopped mid-write)"
+                ] if torn.strip() else []
+    return records, warnings
