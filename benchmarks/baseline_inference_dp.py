@@ -17,9 +17,9 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from tfs_cli.config import load_preset  # noqa: E402
-from tfs_cli.models.vision import make_vision_encoder  # noqa: E402
-from tfs_cli.policies.registry import get_method  # noqa: E402
-from tfs_cli.policies.runtime import ChunkRuntime  # noqa: E402
+from tfs_cli.methods.registry import get_method  # noqa: E402
+from tfs_cli.nets.vision import make_vision_encoder  # noqa: E402
+from tfs_cli.runtime.chunk import ChunkRuntime  # noqa: E402
 
 WARMUP = 16        # calls left out of the statistics
 

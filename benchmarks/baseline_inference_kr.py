@@ -16,7 +16,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from tfs_cli.config import load_preset  # noqa: E402
-from tfs_cli.policies.registry import get_method  # noqa: E402
+from tfs_cli.methods.registry import get_method  # noqa: E402
 
 WARMUP = 16      # control steps before timing starts
 

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 
 from tfs_cli.config import load_preset
-from tfs_cli.models.vision import make_vision_encoder
+from tfs_cli.nets.vision import make_vision_encoder
 
 SCALE_MM = 10.0      # regression targets in cm, so they are of order one
 

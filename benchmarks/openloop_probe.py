@@ -20,7 +20,7 @@ import h5py
 import numpy as np
 import torch
 
-from tfs_cli.policies.runtime import load_policy
+from tfs_cli.methods.load import load_policy
 
 
 def actions_on(policy, path: Path, frames: int, zero_noise: bool, images: Path | None = None

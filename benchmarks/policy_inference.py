@@ -21,8 +21,8 @@ import numpy as np
 import torch
 
 from tfs_cli.config import load_preset
-from tfs_cli.policies.registry import get_method
-from tfs_cli.policies.runtime import ChunkRuntime
+from tfs_cli.methods.registry import get_method
+from tfs_cli.runtime.chunk import ChunkRuntime
 
 
 def fake_stats() -> dict:
@@ -33,18 +33,18 @@ def fake_stats() -> dict:
 
 def build_runtime(preset: dict, method: str, device: str):
     """A runtime of `method` at `preset` sizes with fresh weights (and a fresh world model)."""
-    from tfs_cli.models.wm import StreamingWM, TacForceWM
+    from tfs_cli.nets.wm import StreamingWM, TacForceWM
 
     spec = get_method(method)
     meta = {"stats": fake_stats()}
     wm = None
-    if spec.world_model:
-        model = TacForceWM(preset["wm"], "none" if method == "no_force_condition" else "wrench")
+    if spec.wm_condition:
+        model = TacForceWM(preset["wm"], spec.wm_condition)
         wm = StreamingWM(model.to(device))
         meta.update(latents="features/wm/bench", latent_dim=preset["wm"]["dim"], wm_horizon=preset["wm"]["horizon"])
     vision = None
     if preset["policy"]["vision"]["name"] == "dinov2_small":
-        from tfs_cli.models.vision import VisionEncoder, dinov2_small
+        from tfs_cli.nets.vision import VisionEncoder, dinov2_small
 
         cfg = preset["policy"]["vision"]
         vision = VisionEncoder("dinov2_small", dinov2_small(), 384, image_size=cfg["image_size"]).to(device).eval()

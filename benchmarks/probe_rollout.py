@@ -17,7 +17,7 @@ import torch  # noqa: E402
 from tfs_cli.bench import rollout  # noqa: E402
 from tfs_cli.bench.records import Outcome  # noqa: E402
 from tfs_cli.config import load_preset  # noqa: E402
-from tfs_cli.policies.runtime import load_policy  # noqa: E402
+from tfs_cli.methods.load import load_policy  # noqa: E402
 from tfs_cli.sim.tasks.spec import load_task_spec  # noqa: E402
 
 

@@ -16,7 +16,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import torch  # noqa: E402
 
 from tfs_cli.config import load_preset  # noqa: E402
-from tfs_cli.models.wm import StreamingWM, TacForceWM  # noqa: E402
+from tfs_cli.nets.wm import StreamingWM, TacForceWM  # noqa: E402
 
 
 def main() -> None:

@@ -14,7 +14,7 @@ import torch
 
 from tfs_cli.config import load_preset
 from tfs_cli.data.store import TrainingStore
-from tfs_cli.models.wm import TacForceWM
+from tfs_cli.nets.wm import TacForceWM
 from tfs_cli.train.windows import WindowSampler
 
 

@@ -5,8 +5,8 @@ import mujoco
 import numpy as np
 import torch
 
-from tfs_cli.policies.inputs import InputSpec
-from tfs_cli.policies.runtime import ChunkRuntime
+from tfs_cli.inputs import InputSpec
+from tfs_cli.runtime.chunk import ChunkRuntime
 from tfs_cli.sim.actions import (
     absolute_targets,
     action_from_command,

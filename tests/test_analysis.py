@@ -14,13 +14,8 @@ import pytest
 import torch
 
 from tests.helpers import policy_preset, run
-from tfs_cli.train.analysis import (
-    anticipation_leads,
-    episode_latents,
-    silhouette,
-    tactile_resultant,
-    tsne_points,
-)
+from tfs_cli.evaluate.gate import tactile_resultant
+from tfs_cli.evaluate.latents import anticipation_leads, episode_latents, silhouette, tsne_points
 
 torch.set_num_threads(1)
 
@@ -43,7 +38,7 @@ def test_anticipation_lead_recovers_a_known_shift():
 
 
 def test_silhouette_is_high_on_separated_clusters_and_near_zero_on_shuffled_labels(tmp_path):
-    from tfs_cli.report.latent_figures import tsne_figure
+    from tfs_cli.evaluate.drawing import tsne_figure
 
     rng = np.random.default_rng(0)
     centres = 6.0 * rng.normal(size=(3, 16))
@@ -67,8 +62,9 @@ def test_tactile_resultant_ignores_the_steady_grip_and_sees_shear():
 
 
 def test_episode_latents_match_the_stored_ones(demos):
+    from tfs_cli.checkpoints import load_wm
     from tfs_cli.data.store import TrainingStore
-    from tfs_cli.train.wm import latents_name, load_wm
+    from tfs_cli.train.wm import latents_name
 
     store_path, wm = demos
     store = TrainingStore(store_path)

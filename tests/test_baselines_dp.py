@@ -7,16 +7,17 @@ import numpy as np
 import pytest
 import torch
 
-import tfs_cli.policies.dp  # noqa: F401  (registers dp)
-import tfs_cli.policies.dp_tf  # noqa: F401  (registers dp_tf)
+import tfs_cli.methods.dp  # noqa: F401  (registers dp)
+import tfs_cli.methods.dp_tf  # noqa: F401  (registers dp_tf)
 from tests.helpers import policy_preset
 from tfs_cli.data.store import TrainingStore
-from tfs_cli.models.dp import DiffusionPolicy, TactileForceDP
-from tfs_cli.models.foar import ContactGate, FoAR
-from tfs_cli.policies.foar import FoarRuntime, motion_direction, reactive_shift
-from tfs_cli.policies.inputs import PolicySampler
-from tfs_cli.policies.runtime import load_policy
+from tfs_cli.methods.dp.model import DiffusionPolicy
+from tfs_cli.methods.dp_tf.model import TactileForceDP
+from tfs_cli.methods.foar.model import ContactGate, FoAR
+from tfs_cli.methods.foar.runtime import FoarRuntime, motion_direction, reactive_shift
+from tfs_cli.methods.load import load_policy
 from tfs_cli.train.policy import episode_stats, train_policy
+from tfs_cli.train.sampler import PolicySampler
 
 torch.set_num_threads(1)
 METHODS = ("dp", "dp_tf", "foar")

@@ -10,12 +10,13 @@ import torch
 
 from tests.helpers import policy_preset, run
 from tfs_cli.data.store import TrainingStore
-from tfs_cli.models.rdp import RDP
-from tfs_cli.policies.inputs import PolicySampler
-from tfs_cli.policies.kinedex import ForceLoop, KineDexRuntime, build, tool_axis
-from tfs_cli.policies.runtime import load_policy
+from tfs_cli.methods.kinedex import build
+from tfs_cli.methods.kinedex.runtime import ForceLoop, KineDexRuntime, tool_axis
+from tfs_cli.methods.load import load_policy
+from tfs_cli.methods.rdp.model import RDP
 from tfs_cli.sim.actions import tcp_pose
 from tfs_cli.train.policy import episode_stats, train_policy
+from tfs_cli.train.sampler import PolicySampler
 
 torch.set_num_threads(1)
 

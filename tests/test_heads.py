@@ -7,9 +7,9 @@ import torch
 from torch import nn
 
 from tfs_cli.errors import TfsError
-from tfs_cli.models.diffusion import Diffusion
-from tfs_cli.models.flow import BETA_CUTOFF, FlowMatching
-from tfs_cli.models.unet import ConditionalResidualBlock, ConditionalUnet1D, SinusoidalEmbedding
+from tfs_cli.nets.diffusion import Diffusion
+from tfs_cli.nets.flow import BETA_CUTOFF, FlowMatching
+from tfs_cli.nets.unet import ConditionalResidualBlock, ConditionalUnet1D, SinusoidalEmbedding
 
 MODES = 0.7
 NOISE = 0.05

@@ -4,10 +4,10 @@ import pytest
 import torch
 
 from tfs_cli.config import load_preset
-from tfs_cli.models.force import ForceEncoder
-from tfs_cli.models.predictor import AdaLNZeroBlock
-from tfs_cli.models.sigreg import sigreg
-from tfs_cli.models.wm import TacForceWM
+from tfs_cli.nets.force import ForceEncoder
+from tfs_cli.nets.predictor import AdaLNZeroBlock
+from tfs_cli.nets.sigreg import sigreg
+from tfs_cli.nets.wm import TacForceWM
 from tfs_cli.vocabulary import WM_CONDITIONS
 
 
@@ -63,7 +63,7 @@ def test_every_condition_runs_and_the_loss_backpropagates(condition):
 
 def test_streaming_step_matches_the_batch_forward():
     """Frame by frame with cached latents gives the same forecast as the whole chunk at once."""
-    from tfs_cli.models.wm import StreamingWM
+    from tfs_cli.nets.wm import StreamingWM
 
     torch.manual_seed(0)
     cfg = load_preset("test")["wm"]

@@ -9,11 +9,12 @@ from tests.helpers import policy_preset as preset
 from tests.helpers import run, run_two_ranks
 from tfs_cli.config import load_preset
 from tfs_cli.data.store import TrainingStore
-from tfs_cli.models.fusion import ChannelGate, TactileInteraction
-from tfs_cli.policies.inputs import InputSpec, PolicySampler, causal_wrench, chunk_rows
-from tfs_cli.policies.runtime import load_policy
+from tfs_cli.inputs import InputSpec, causal_wrench, chunk_rows
+from tfs_cli.methods.load import load_policy
+from tfs_cli.nets.fusion import ChannelGate, TactileInteraction
 from tfs_cli.sim.actions import absolute_targets, relative_actions, tcp_pose
 from tfs_cli.train.policy import train_policy
+from tfs_cli.train.sampler import PolicySampler
 
 
 def test_cross_attention_reads_the_forecast_and_self_mode_ignores_it():
@@ -145,8 +146,8 @@ def test_cli_train_policy(demos, tmp_path, capsys):
 
 
 def test_paper_preset_size():
-    from tfs_cli.models.vision import dinov2_small
-    from tfs_cli.policies.registry import get_method
+    from tfs_cli.methods.registry import get_method
+    from tfs_cli.nets.vision import dinov2_small
 
     cfg = load_preset("paper")
     stats = {k: [0.0] * n for k, n in (("action_min", 7), ("state_mean", 17), ("wrench_mean", 6))}

@@ -17,7 +17,7 @@ from tfs_cli.bench.plan import Job
 from tfs_cli.bench.rollout import run_trials
 from tfs_cli.config import load_preset
 from tfs_cli.data.store import TrainingStore, build_store
-from tfs_cli.policies.reference import ReplayPolicy, ZeroPolicy, load_reference
+from tfs_cli.methods.reference.runtime import ReplayPolicy, ZeroPolicy, load_reference
 from tfs_cli.sim.actions import command_from_action, tcp_pose
 from tfs_cli.sim.tasks.spec import load_task_spec
 from tfs_cli.trials import read_records

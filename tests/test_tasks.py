@@ -237,7 +237,7 @@ def test_the_expert_succeeds_and_holding_still_does_not(sim_cfg, name):
     the zero reference (hold the pose) scores nothing: no setting is solved by standing still."""
     from tfs_cli.bench.expert import ExpertPolicy
     from tfs_cli.bench.rollout import run_trials
-    from tfs_cli.policies.reference import ZeroPolicy
+    from tfs_cli.methods.reference.runtime import ZeroPolicy
 
     trials, spec = [(0, 100000), (1, 100001)], load_task_spec(name)
     expert, zero = [], []

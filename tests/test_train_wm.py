@@ -8,14 +8,15 @@ import torch
 from safetensors.torch import load_file
 
 from tests.helpers import run, run_two_ranks
+from tfs_cli.checkpoints import load_wm
 from tfs_cli.config import load_preset
 from tfs_cli.data.episode import write_episode
 from tfs_cli.data.store import build_store
-from tfs_cli.models.wm import StreamingWM
-from tfs_cli.policies.inputs import causal_wrench
+from tfs_cli.inputs import causal_wrench
+from tfs_cli.nets.wm import StreamingWM
 from tfs_cli.sim.episode import Recorder
 from tfs_cli.sim.tasks.spec import load_task_spec
-from tfs_cli.train.wm import load_wm, train_wm
+from tfs_cli.train.wm import train_wm
 
 
 @pytest.fixture(scope="module")
@@ -125,9 +126,10 @@ def test_data_parallel_ranks_agree(store, tmp_path):
 def test_a_model_that_copies_the_present_has_zero_skill(store):
     """The copy baseline forecasts frame t + Δ as frame t; a predictor that returns its input does exactly that."""
     from tfs_cli.data.store import TrainingStore
-    from tfs_cli.models.wm import TacForceWM
+    from tfs_cli.metrics import forecast_metrics
+    from tfs_cli.nets.wm import TacForceWM
     from tfs_cli.train.windows import WindowSampler
-    from tfs_cli.train.wm import KEYS, evaluate
+    from tfs_cli.train.wm import window_streams
 
     class Copy(torch.nn.Module):
         def forward(self, z, condition):
@@ -136,10 +138,10 @@ def test_a_model_that_copies_the_present_has_zero_skill(store):
     cfg = load_preset("test")["wm"]
     model = TacForceWM(cfg, "wrench")
     training = TrainingStore(store)
-    sampler = WindowSampler(training, "valid", cfg["horizon"] + cfg["offset"], KEYS[:3], seed=0)
-    untrained = evaluate(model, sampler, 2, 4, torch.device("cpu"))
+    sampler = WindowSampler(training, "valid", cfg["horizon"] + cfg["offset"], window_streams("wrench"), seed=0)
+    untrained = forecast_metrics(model, sampler, 2, 4, torch.device("cpu"))
     model.predictor = Copy()
-    copying = evaluate(model, sampler, 2, 4, torch.device("cpu"))
+    copying = forecast_metrics(model, sampler, 2, 4, torch.device("cpu"))
     training.close()
     assert copying["copy_mse"] > 0 and copying["mse"] == pytest.approx(copying["copy_mse"], rel=1e-6)
     assert abs(copying["skill"]) < 1e-6

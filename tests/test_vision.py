@@ -12,7 +12,7 @@ from torch import nn
 
 from tfs_cli.data.store import STORE_SCHEMA, TrainingStore
 from tfs_cli.errors import TfsError
-from tfs_cli.models.vision import SpatialSoftmax, dinov2_small, make_vision_encoder
+from tfs_cli.nets.vision import SpatialSoftmax, dinov2_small, make_vision_encoder
 from tfs_cli.train.features import cache_vision_features, has_features
 
 DINO = {"name": "dinov2_small", "image_size": 224}

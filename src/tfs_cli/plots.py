@@ -41,6 +41,16 @@ def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 120) -> None:
     plt.close(fig)
 
 
+def save_figures(fig: plt.Figure, out_dir: Path, stem: str, dpi: int = 150) -> list[Path]:
+    """Write `stem`.png and `stem`.pdf into `out_dir` atomically and close the figure."""
+    paths = [out_dir / f"{stem}.png", out_dir / f"{stem}.pdf"]
+    for path in paths:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=path.suffix[1:], bbox_inches="tight")
+    plt.close(fig)
+    return paths
+
+
 def side_by_side(images: list[np.ndarray], titles: list[str], path: str | Path) -> None:
     """Images (H, W, 3) uint8 in one row at a common height, titled, saved to `path`."""
     fig, axes = plt.subplots(1, len(images), figsize=(5 * len(images), 4),

@@ -68,10 +68,10 @@ def load_method(method: str, folder: Path, device: str, frame_hz: int):
 
         return ExpertPolicy(frame_hz)
     if method in REFERENCES:
-        from tfs_cli.policies.reference import load_reference
+        from tfs_cli.methods.reference.runtime import load_reference
 
         return load_reference(method, folder)
-    from tfs_cli.policies.runtime import load_policy
+    from tfs_cli.methods.load import load_policy
 
     return load_policy(folder, device=device)
 

@@ -12,7 +12,7 @@ from rich.console import Console  # noqa: E402
 from rich.markup import escape  # noqa: E402
 
 from tfs_cli import __version__  # noqa: E402
-from tfs_cli.cli import bench, collect, convert, data, doctor, pipeline, report, sim, train  # noqa: E402
+from tfs_cli.cli import bench, collect, convert, data, doctor, evaluate, pipeline, report, sim, train  # noqa: E402
 from tfs_cli.errors import TfsError, file_error  # noqa: E402
 
 app = typer.Typer(
@@ -26,7 +26,7 @@ app = typer.Typer(
 app.add_typer(sim.app, name="sim", help="The simulated cell: render it, probe its sensors.")
 app.add_typer(data.dataset_app, name="dataset", help="Edit datasets: merge, split, drop.")
 app.add_typer(train.train_app, name="train", help="Train models: the tactile world model.")
-app.add_typer(train.eval_app, name="eval", help="Evaluate trained models.")
+app.add_typer(evaluate.eval_app, name="eval", help="Evaluate trained models.")
 app.command("collect", help="Record scripted-expert episodes of a task into HDF5 files.")(collect.collect)
 app.command("bench", help="Run the completion-score benchmark: methods x task settings x paired trials.")(bench.bench)
 app.command("tasks", help="List the task settings.")(collect.tasks)

@@ -1,4 +1,4 @@
-"""`tfs train wm` and `tfs eval wm`."""
+"""`tfs train wm` and `tfs train policy`."""
 
 from __future__ import annotations
 
@@ -9,12 +9,12 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from tfs_cli.cli.common import OVERRIDES, PRESET
+from tfs_cli.cli.common import OVERRIDES, PRESET, store_file
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
+from tfs_cli.workspace import Workspace
 
 train_app = typer.Typer(no_args_is_help=True, help="Train models: the tactile world model and the policies.")
-eval_app = typer.Typer(no_args_is_help=True, help="Evaluate trained models.")
 
 
 DATA = Path("data")
@@ -23,7 +23,6 @@ DATA = Path("data")
 def _default_store() -> Path:
     """data/store.h5 over every dataset folder under data/ (the working-folder convention),
     rebuilt when the set of datasets changed."""
-    import json
 
     import h5py
 
@@ -48,12 +47,12 @@ def _store(data: list[Path] | None, out: Path) -> Path:
     if not data:
         return _default_store()
     if len(data) == 1 and data[0].suffix == ".h5":
-        return _store_file(data[0])
+        return store_file(data[0])
     from tfs_cli.data.store import build_store
 
     for folder in data:
         if folder.is_file() and folder.suffix == ".h5":
-            _store_file(folder)
+            store_file(folder)
             raise TfsError("give one training store (.h5) or dataset folders, not several stores")
         if not folder.is_dir():
             raise TfsError(f"{folder} is neither a training store (.h5) nor a dataset folder")
@@ -62,28 +61,6 @@ def _store(data: list[Path] | None, out: Path) -> Path:
         Console().print(f"building the training store {store} from {len(data)} datasets")
         build_store(data, store)
     return store
-
-
-def _store_file(path: Path) -> Path:
-    """`path` when it is a training store; else one line saying what it is and how to make one."""
-    import h5py
-
-    if not path.is_file():
-        raise TfsError(f"{path} does not exist: build it with `tfs convert DATASETS --to store --out {path}`")
-    try:
-        with h5py.File(path, "r", locking=False) as f:
-            store, episode = "episodes" in f and "frames" in f, "time/frame" in f
-    except OSError:
-        raise TfsError(f"{path} is not an HDF5 file: give a training store built with "
-                       "`tfs convert DATASETS --to store --out store.h5`") from None
-    if episode:
-        dataset = path.parent.parent if path.parent.name == "episodes" else path.parent
-        raise TfsError(f"{path} is an episode file, not a training store: build one with "
-                       f"`tfs convert {dataset} --to store --out store.h5` and pass --data store.h5, "
-                       f"or pass the dataset folder --data {dataset}")
-    if not store:
-        raise TfsError(f"{path} is not a training store: build one with `tfs convert DATASETS --to store --out {path}`")
-    return path
 
 
 def _init_distributed(device: str) -> str:
@@ -162,7 +139,7 @@ def train_policy(
     preset: str = PRESET,
     overrides: list[str] = OVERRIDES,
 ) -> None:
-    from tfs_cli.policies.registry import get_method
+    from tfs_cli.methods.registry import get_method
     from tfs_cli.train.policy import train_policy as run_training
     from tfs_cli.train.policy import training_tasks
     from tfs_cli.vocabulary import REFERENCES, SETTINGS, ZERO
@@ -183,7 +160,7 @@ def train_policy(
         return
     device = _init_distributed(device)
     store = _store(data, out)
-    wm_folder = wm or (Path(spec.world_model) if spec.world_model else None)
+    wm_folder = wm or (Workspace().wm_run(spec.wm_condition) if spec.wm_condition else None)
     steps = cfg["train_policy"]["steps"]
     columns = (TextColumn(f"[bold]{method}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("loss {task.fields[loss]:.4f} · val action error {task.fields[val]}"), TimeElapsedColumn(),
@@ -204,50 +181,9 @@ def train_policy(
 
 def _fit_reference(method: str, store: Path, out: Path, tasks: list[str] | None) -> None:
     """`mean` or `replay`: read the training episodes, write the run folder (no gradient steps)."""
-    from tfs_cli.policies.reference import write_reference
+    from tfs_cli.train.reference import write_reference
 
     meta = write_reference(method, store, out, tasks)
     episodes = meta["episodes"]["train"]
     Console().print(f"wrote {out}: {method} of {episodes} training episode(s), {meta['frames']} frames, of "
                     f"{', '.join(tasks or ['every task'])}")
-
-
-@eval_app.command("wm", help="MSE, cosine and symmetric KL between predicted and target latents.")
-def eval_wm(
-    ckpt: Path = typer.Option(..., "--ckpt", help="A run folder from `tfs train wm`."),
-    data: Path = typer.Option(..., "--data", help="A training store (.h5)."),
-    split: str = typer.Option("valid", "--split", help="valid or train."),
-    as_json: Path = typer.Option(None, "--json", help="Also write the metrics to this JSON file."),
-    figures: Path = typer.Option(None, "--figures", help="Also write Fig. 5(a) (latent timelines of a Locking and "
-                                 "a Wiping episode) and Fig. 5(b) (t-SNE of the primitives) into this folder."),
-) -> None:
-    from tfs_cli.atomic import write_json
-    from tfs_cli.train.wm import eval_wm as run_eval
-
-    if not (ckpt / "model.safetensors").exists():
-        raise TfsError(f"{ckpt} holds no trained model (model.safetensors): train one with `tfs train wm`")
-    if split not in ("valid", "train"):
-        raise TfsError("--split must be valid or train")
-    _store_file(data)
-    metrics = run_eval(ckpt, data, split)
-    Console().print(json.dumps(metrics, indent=2))
-    if as_json is not None:
-        write_json(as_json, metrics)
-    if figures is not None:
-        from tfs_cli.train.analysis import describe_wm_figures, wm_figures
-
-        for line in describe_wm_figures(wm_figures(ckpt, data, figures), data, figures):
-            Console().print(line)
-
-
-@eval_app.command("policy", help="Fig. 6: the policy's tactile-guided gate over one episode's tactile resultant.")
-def eval_policy(
-    ckpt: Path = typer.Option(..., "--ckpt", help="A run folder from `tfs train policy` (a method with the gate)."),
-    data: Path = typer.Option(..., "--data", help="A training store (.h5) with the episode."),
-    figures: Path = typer.Option(..., "--figures", help="Folder for fig6.png, fig6.pdf and fig6.json."),
-    task: str = typer.Option("wiping_p", "--task", help="Task setting of the episode (held out when possible)."),
-) -> None:
-    from tfs_cli.train.analysis import describe_policy_figure, policy_figure
-
-    _store_file(data)
-    Console().print(describe_policy_figure(policy_figure(ckpt, data, figures, task), figures))

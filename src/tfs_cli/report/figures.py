@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tfs_cli.plots import plt
+from tfs_cli.plots import plt, save_figures
 from tfs_cli.report.cells import Table
 
 COLOURS = ("#9e9e9e", "#6baed6", "#74c476", "#fd8d3c", "#9e9ac8", "#d62728")
@@ -43,6 +43,4 @@ def table_chart(table: Table, out_dir: Path, stem: str = "table1") -> list[Path]
     ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.32), frameon=False)
     ax.grid(axis="y", color="0.9", lw=0.6)
     ax.set_axisbelow(True)
-    from tfs_cli.report.latent_figures import save_figure
-
-    return save_figure(fig, out_dir, stem)
+    return save_figures(fig, out_dir, stem)

@@ -11,7 +11,7 @@ import numpy as np
 import torch
 
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.models.vision import VisionEncoder
+from tfs_cli.nets.vision import VisionEncoder
 
 
 def _open(store_path: Path, mode: str) -> h5py.File:

@@ -3,27 +3,19 @@ periodic validation, JSON-lines metrics, atomic checkpoints and bit-identical re
 
 Data-parallel training runs under `torchrun` (any backend: nccl on GPUs, gloo on CPUs): each
 rank draws its own batches, gradients are averaged over ranks with all_reduce after every
-backward pass, so all ranks keep identical weights; only rank 0 writes the run folder.
-
-A run folder holds config.yaml (everything needed to rebuild the model), model.safetensors,
-state.pt (optimizer, scheduler and step; tensors only, loaded with weights_only=True) and
-metrics.jsonl (one line per logged step). With an exponential moving average of the weights
-(the policies), model.safetensors holds the EMA weights — what inference uses — and
-train.safetensors the raw ones.
+backward pass, so all ranks keep identical weights; only rank 0 writes the run folder
+(`tfs_cli.checkpoints.Run`). With an exponential moving average of the weights (the policies),
+model.safetensors holds the EMA weights — what inference uses — and train.safetensors the raw ones.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
-from pathlib import Path
 
 import torch
-import yaml
-from safetensors.torch import load_file, save_file
 
-from tfs_cli.atomic import atomic_path
+from tfs_cli.checkpoints import Run
 
 
 def rank_and_world() -> tuple[int, int]:
@@ -73,71 +65,6 @@ def schedule(warmup: int, steps: int) -> Callable[[int], float]:
     return factor
 
 
-def _save_weights(model: torch.nn.Module, path: Path) -> None:
-    with atomic_path(path) as tmp:
-        save_file({k: v.detach().cpu().contiguous() for k, v in model.state_dict().items()}, str(tmp))
-
-
-class Run:
-    """A run folder: saves and restores the model, the optimizer state and the step."""
-
-    def __init__(self, folder: Path):
-        self.folder = folder
-        self.writer = True                  # False on data-parallel ranks other than 0
-        folder.mkdir(parents=True, exist_ok=True)
-
-    @property
-    def exists(self) -> bool:
-        return (self.folder / "model.safetensors").exists() and (self.folder / "state.pt").exists()
-
-    def save(self, model: torch.nn.Module, optimizer, scheduler, step: int, config: dict, ema=None) -> None:
-        if not self.writer:
-            return
-        with atomic_path(self.folder / "config.yaml") as tmp:
-            tmp.write_text(yaml.safe_dump(config, sort_keys=False))
-        if ema is not None:
-            _save_weights(model, self.folder / "train.safetensors")
-        _save_weights(ema.module if ema is not None else model, self.folder / "model.safetensors")
-        extra = {"ema_count": ema.n_averaged} if ema is not None else {}
-        with atomic_path(self.folder / "state.pt") as tmp:
-            torch.save({"optimizer": optimizer.state_dict(), "scheduler": scheduler.state_dict(), "step": step,
-                        **extra}, tmp)
-
-    def load_model(self, model: torch.nn.Module) -> None:
-        model.load_state_dict(load_file(str(self.folder / "model.safetensors")))
-
-    def load_state(self, model: torch.nn.Module, optimizer, scheduler, ema=None) -> int:
-        """Restore a checkpoint for training: raw weights, EMA, optimizer, scheduler; returns the step."""
-        state = torch.load(self.folder / "state.pt", weights_only=True)
-        if ema is not None:
-            model.load_state_dict(load_file(str(self.folder / "train.safetensors")))
-            ema.module.load_state_dict(load_file(str(self.folder / "model.safetensors")))
-            ema.n_averaged.copy_(state["ema_count"])
-        else:
-            self.load_model(model)
-        optimizer.load_state_dict(state["optimizer"])
-        scheduler.load_state_dict(state["scheduler"])
-        return int(state["step"])
-
-    def log(self, record: dict) -> None:
-        if not self.writer:
-            return
-        with open(self.folder / "metrics.jsonl", "a") as f:
-            f.write(json.dumps(record) + "\n")
-
-    def truncate_log(self, step: int) -> None:
-        """Drop the metrics logged after `step` (a resumed run logs them again)."""
-        path = self.folder / "metrics.jsonl"
-        if not self.writer or not path.exists():
-            return
-        kept = [line for line in path.read_text().splitlines() if line and json.loads(line)["step"] <= step]
-        with atomic_path(path) as tmp:
-            tmp.write_text("".join(line + "\n" for line in kept))
-
-    def config(self) -> dict:
-        return yaml.safe_load((self.folder / "config.yaml").read_text())
-
-
 def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor, dict]],
           validate: Callable[[], dict], cfg: dict, run: Run, config: dict, resume: bool = False,
           device: torch.device | None = None, on_step: Callable[[int, dict], None] | None = None,
@@ -156,8 +83,8 @@ def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor,
     if resume and run.exists:
         start = run.load_state(model, optimizer, scheduler, ema)
         run.truncate_log(start)
-    elif (run.folder / "metrics.jsonl").exists() and run.writer:
-        (run.folder / "metrics.jsonl").unlink()
+    else:
+        run.clear_log()
     if start == 0:
         run.log({"step": 0, **{f"val_{k}": v for k, v in validate().items()}})
     model.train()

@@ -12,12 +12,17 @@ import numpy as np
 import torch
 
 from tfs_cli.atomic import atomic_path
+from tfs_cli.checkpoints import Run, load_wm
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.errors import TfsError
-from tfs_cli.models.normalize import compute_stats
-from tfs_cli.policies.inputs import PolicySampler, action_frame, chunk_action_range, episode_rows, gather_rows
-from tfs_cli.policies.registry import get_method
-from tfs_cli.train.loop import Run, make_ema, pick_device, rank_and_world, train
+from tfs_cli.inputs import action_frame
+from tfs_cli.methods.registry import get_method
+from tfs_cli.metrics import action_error
+from tfs_cli.nets.normalize import compute_stats
+from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, train
+from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows, gather_rows
+from tfs_cli.train.wm import ensure_latents
+from tfs_cli.workspace import CONFIG, MODEL, WM
 
 
 def training_tasks(setting: str) -> list[str]:
@@ -43,16 +48,14 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
                  vision_weights: str | None, out: Path) -> dict:
     """Cache the frozen parts in the store, copy the world model into the run folder (out/wm, so
     the run is self-contained) and collect what the model needs to be rebuilt."""
-    from tfs_cli.train.wm import ensure_latents, load_wm
-
     spec = get_method(method)
     meta: dict = {"tasks": tasks, "store": str(store_path), "vision_weights": vision_weights}
-    if spec.world_model:
-        if wm_folder is None or not (wm_folder / "model.safetensors").exists():
+    if spec.wm_condition:
+        wanted = spec.wm_condition
+        if wm_folder is None or not (wm_folder / MODEL).exists():
             raise TfsError(f"{method} reads a world model but {wm_folder} holds none: train it with `tfs train wm "
-                           f"--condition {'none' if method == 'no_force_condition' else 'wrench'} --out {wm_folder}`")
+                           f"--condition {wanted} --out {wm_folder}`")
         wm = load_wm(wm_folder)
-        wanted = "none" if method == "no_force_condition" else "wrench"
         if wm.condition != wanted:
             raise TfsError(f"{method} needs a world model trained with --condition {wanted}, {wm_folder} has "
                            f"{wm.condition}: pass another --wm")
@@ -60,12 +63,12 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
         meta.update(latents=latents, latent_dim=int(wm.predictor.head.out_features), wm_horizon=wm.horizon,
                     wm=str(wm_folder))
         if rank_and_world()[0] == 0:
-            for name in ("config.yaml", "model.safetensors"):
-                with atomic_path(out / "wm" / name) as tmp:
+            for name in (CONFIG, MODEL):
+                with atomic_path(out / WM / name) as tmp:
                     shutil.copyfile(wm_folder / name, tmp)
     vision = preset["policy"]["vision"]
     if vision["name"] == "dinov2_small":
-        from tfs_cli.models.vision import make_vision_encoder
+        from tfs_cli.nets.vision import make_vision_encoder
         from tfs_cli.train.features import cache_vision_features, has_features
 
         key, encoder = "features/vision/dinov2_small", make_vision_encoder(vision, vision_weights)
@@ -98,23 +101,6 @@ def episode_stats(store: TrainingStore, episodes: np.ndarray, policy_cfg: dict) 
                                        store.episodes["length"][episodes], policy_cfg["horizon"])
         stats.update(action_min=low.tolist(), action_max=high.tolist())
     return stats
-
-
-@torch.no_grad()
-def action_error(model, sampler: PolicySampler, batches: int, size: int, device: torch.device, seed: int) -> dict:
-    """Mean absolute error (in normalised action units, [−1, 1] per channel) of sampled chunks
-    against the demonstrated ones, and the head's loss, over fixed held-out batches."""
-    model.eval()
-    errors, losses = [], []
-    for k in range(batches):
-        batch = {n: v.to(device) for n, v in sampler.batch(k, size).items()}
-        generator = torch.Generator().manual_seed(seed + k)
-        noise = torch.randn(size, sampler.spec.actions, batch["action"].shape[-1], generator=generator).to(device)
-        predicted = model.sample(batch, noise=noise)
-        norm = model.normalizer
-        errors.append((norm.action(predicted) - norm.action(batch["action"])).abs().mean().item())
-        losses.append(model.loss(batch, torch.Generator().manual_seed(seed + k))[0].item())
-    return {"action_error": float(np.mean(errors)), "loss": float(np.mean(losses))}
 
 
 def build_model(preset: dict, method: str, meta: dict):

@@ -1,4 +1,5 @@
-"""The TacForceWM recipe: windows of H + Δ frames, the world-model loss, validation metrics."""
+"""The TacForceWM recipe: windows of H + Δ frames, the world-model loss, validation by the forecast
+metrics, and the latents it caches in the store for the policies."""
 
 from __future__ import annotations
 
@@ -6,53 +7,21 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from torch.nn import functional as F
 
-from tfs_cli.checkpoints import checkpoint_hash
+from tfs_cli.checkpoints import Run, checkpoint_hash, load_wm
 from tfs_cli.data.store import TrainingStore
-from tfs_cli.errors import TfsError
-from tfs_cli.models.wm import TacForceWM
-from tfs_cli.policies.inputs import causal_wrench
-from tfs_cli.train.loop import Run, pick_device, rank_and_world, train
+from tfs_cli.inputs import causal_wrench
+from tfs_cli.metrics import forecast_metrics
+from tfs_cli.nets.wm import TacForceWM
+from tfs_cli.train.loop import pick_device, rank_and_world, train
 from tfs_cli.train.windows import WindowSampler
 
-KEYS = ["obs/tactile", "obs/wrench", "obs/state", "obs/rgb"]
+STREAMS = ["obs/tactile", "obs/wrench", "obs/state", "obs/rgb"]
 
 
-def latent_metrics(predicted: torch.Tensor, target: torch.Tensor) -> dict[str, float]:
-    """MSE, relative MSE (over the target's variance), cosine similarity and symmetric KL.
-
-    KL_sym is taken between the softmax distributions of each predicted and target latent
-    vector over its dimensions: ½[KL(p‖q) + KL(q‖p)], averaged over vectors.
-    """
-    mse = F.mse_loss(predicted, target).item()
-    variance = target.reshape(-1, target.shape[-1]).var(0).mean().item()
-    cosine = F.cosine_similarity(predicted, target, dim=-1).mean().item()
-    log_p, log_q = F.log_softmax(predicted, -1), F.log_softmax(target, -1)
-    kl = 0.5 * ((log_p.exp() * (log_p - log_q)).sum(-1) + (log_q.exp() * (log_q - log_p)).sum(-1)).mean().item()
-    return {"mse": mse, "rel_mse": mse / max(variance, 1e-12), "cosine": cosine, "kl_sym": kl}
-
-
-def evaluate(model: TacForceWM, sampler: WindowSampler, batches: int, size: int, device: torch.device) -> dict:
-    """Latent metrics of the forecast on held-out windows, and of the copy baseline.
-
-    The copy baseline forecasts each frame t + Δ as the latent of frame t; `skill` is
-    1 − MSE / copy MSE, positive when the model beats copying the present.
-    """
-    model.eval()
-    predicted, target, copied = [], [], []
-    with torch.no_grad():
-        for k in range(batches):
-            batch = {n: v.to(device) for n, v in sampler.batch(k, size).items()}
-            zhat, z = model(batch)
-            predicted.append(zhat.float().cpu())
-            target.append(z[:, model.offset: model.offset + model.horizon].float().cpu())
-            copied.append(z[:, : model.horizon].float().cpu())
-    target = torch.cat(target)
-    metrics = latent_metrics(torch.cat(predicted), target)
-    copy = latent_metrics(torch.cat(copied), target)
-    return {**metrics, "copy_mse": copy["mse"], "copy_cosine": copy["cosine"],
-            "skill": 1.0 - metrics["mse"] / max(copy["mse"], 1e-12)}
+def window_streams(condition: str) -> list[str]:
+    """The store streams the windows of a world model conditioned on `condition` hold."""
+    return STREAMS if condition == "rgb" else STREAMS[:3]
 
 
 def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: bool = False,
@@ -62,7 +31,7 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     torch.manual_seed(cfg["seed"])
     store = TrainingStore(store_path)
     length = wm_cfg["horizon"] + wm_cfg["offset"]
-    keys = KEYS if condition == "rgb" else KEYS[:3]
+    keys = window_streams(condition)
     rank, _ = rank_and_world()
     train_windows = WindowSampler(store, "train", length, keys, cfg["seed"] + 7919 * rank)
     valid_split = "valid" if len(store.split("valid")) else "train"
@@ -80,7 +49,7 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
         return model.loss(batch, cfg["lambda_dyn"], cfg["lambda_sig"], cfg["slices"], generator)
 
     def validate() -> dict:
-        return evaluate(model, valid_windows, cfg["val_batches"], cfg["batch"], dev)
+        return forecast_metrics(model, valid_windows, cfg["val_batches"], cfg["batch"], dev)
 
     train(model, step_loss, validate, cfg, run, config, resume, dev, on_step)
     final = validate()
@@ -159,29 +128,3 @@ def ensure_latents(store_path: Path, wm_folder: Path) -> str:
     if not fresh:
         write_latents(load_wm(wm_folder), store_path, name, digest)
     return f"features/wm/{name}"
-
-
-def load_wm(folder: Path) -> TacForceWM:
-    run = Run(folder)
-    config = run.config()
-    model = TacForceWM(config["wm"], config["condition"], config["state_dim"])
-    run.load_model(model)
-    return model.eval()
-
-
-def eval_wm(folder: Path, store_path: Path, split: str, batches: int = 32, size: int = 32) -> dict:
-    model = load_wm(folder)
-    store = TrainingStore(store_path)
-    config = Run(folder).config()
-    length = model.horizon + model.offset
-    keys = KEYS if config["condition"] == "rgb" else KEYS[:3]
-    try:
-        sampler = WindowSampler(store, split, length, keys, seed=12345)
-    except ValueError:
-        raise TfsError(f"{store_path} has no {split} episode of {length} frames: use --split train, or rebuild the "
-                       "store with a --valid-ratio above 0") from None
-    metrics = evaluate(model, sampler, batches, size, torch.device("cpu"))
-    store.close()
-    return {"condition": config["condition"], "split": split, **metrics,
-            "episodes": int(len(store.split(split))), "windows": batches * size, "frames_ahead": model.offset,
-            "seed": int(np.int64(12345))}

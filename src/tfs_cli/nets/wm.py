@@ -1,0 +1,131 @@
+"""TacForceWM: tactile tokenizer → z_t; condition encoder → c_t; AdaLN-Zero predictor → ẑ.
+
+Conditions (the paper's ablation): `wrench` (the force encoder over the chunk's 120 Hz wrench),
+`state` (a linear map of the proprioceptive state), `rgb` (a small CNN on the wrist image), and
+`none` (a learned constant). Loss = MSE(ẑ, z⁺) + λ_dyn·MSE(Δẑ, Δz⁺) + λ_sig·SIGReg(z), with z⁺ the
+latents Δ frames ahead, Δ the first difference along the chunk; no stop-gradient, no EMA target
+(SIGReg keeps the latents from collapsing).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from tfs_cli.nets.force import ForceEncoder
+from tfs_cli.nets.predictor import LatentPredictor
+from tfs_cli.nets.sigreg import sigreg
+from tfs_cli.nets.tactile import TactileTokenizer
+from tfs_cli.vocabulary import WM_CONDITIONS
+
+
+class ImageCondition(nn.Module):
+    """(B, T, H, W, 3) uint8 → (B, T, dim): a small strided CNN with global pooling."""
+
+    def __init__(self, dim: int):
+        super().__init__()
+        self.net = nn.Sequential(nn.Conv2d(3, 32, 5, stride=2, padding=2), nn.GELU(),
+                                 nn.Conv2d(32, 64, 3, stride=2, padding=1), nn.GELU(),
+                                 nn.Conv2d(64, 64, 3, stride=2, padding=1), nn.GELU(),
+                                 nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(64, dim))
+
+    def forward(self, rgb: torch.Tensor) -> torch.Tensor:
+        lead = rgb.shape[:2]
+        x = rgb.reshape(-1, *rgb.shape[2:]).permute(0, 3, 1, 2).float() / 255.0
+        return self.net(x).reshape(*lead, -1)
+
+
+class TacForceWM(nn.Module):
+    def __init__(self, cfg: dict, condition: str = "wrench", state_dim: int = 17):
+        super().__init__()
+        if condition not in WM_CONDITIONS:
+            raise ValueError(f"condition must be one of {tuple(WM_CONDITIONS)}")
+        dim, self.horizon, self.offset, self.condition = cfg["dim"], cfg["horizon"], cfg["offset"], condition
+        tok, force, pred = cfg["tokenizer"], cfg["force"], cfg["predictor"]
+        self.tokenizer = TactileTokenizer(dim, tok["channels"], tok["levels"], tok["layers"], tok["heads"])
+        if condition == "wrench":
+            self.encoder = ForceEncoder(dim, force["channels"], force["dilations"])
+        elif condition == "state":
+            self.encoder = nn.Sequential(nn.Linear(state_dim, dim), nn.GELU(), nn.Linear(dim, dim))
+        elif condition == "rgb":
+            self.encoder = ImageCondition(dim)
+        else:
+            self.constant = nn.Parameter(torch.zeros(1, 1, dim))
+        self.predictor = LatentPredictor(dim, pred["layers"], pred["heads"], self.horizon)
+
+    def encode_condition(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        """(B, H, dim) conditions for the chunk's frames."""
+        h = self.horizon
+        if self.condition == "wrench":
+            return self.encoder(batch["wrench"][:, : 4 * h])
+        if self.condition == "state":
+            return self.encoder(batch["state"][:, :h])
+        if self.condition == "rgb":
+            return self.encoder(batch["rgb"][:, :h])
+        return self.constant.expand(len(batch["tactile"]), h, -1)
+
+    def forward(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        """batch["tactile"] (B, H + Δ, 2, 35, 20, 3) → (predicted ẑ (B, H, D), all latents z (B, H + Δ, D))."""
+        z = self.tokenizer(batch["tactile"])
+        predicted = self.predictor(z[:, : self.horizon], self.encode_condition(batch))
+        return predicted, z
+
+    def loss(self, batch: dict[str, torch.Tensor], lambda_dyn: float, lambda_sig: float, slices: int,
+             generator: torch.Generator | None = None) -> tuple[torch.Tensor, dict[str, float]]:
+        predicted, z = self(batch)
+        target = z[:, self.offset: self.offset + self.horizon]
+        mse = F.mse_loss(predicted, target)
+        dyn = F.mse_loss(predicted.diff(dim=1), target.diff(dim=1))
+        sig = torch.stack([sigreg(z[:, t], slices, generator) for t in range(z.shape[1])]).mean()
+        total = mse + lambda_dyn * dyn + lambda_sig * sig
+        return total, {"loss": total.item(), "mse": mse.item(), "dyn": dyn.item(), "sigreg": sig.item()}
+
+
+class StreamingWM:
+    """Run time use of a trained world model, one control step at a time, for B environments:
+    `observe` tokenizes only the newest tactile frames and keeps the latents and wrench of the
+    last H frames (before H frames, the first repeats); `predict` encodes the condition and
+    forecasts the chunk ẑ — the latents Δ frames ahead. A policy observes every frame and
+    predicts only when it re-plans."""
+
+    def __init__(self, model: TacForceWM):
+        if model.condition not in ("wrench", "none"):
+            raise ValueError("streaming supports the wrench and none conditions")
+        self.model = model.eval()
+        self.latents: list[torch.Tensor] = []
+        self.wrench: list[torch.Tensor] = []
+
+    def reset(self) -> None:
+        self.latents, self.wrench = [], []
+
+    @torch.inference_mode()
+    def observe(self, tactile: torch.Tensor, wrench: torch.Tensor) -> torch.Tensor:
+        """Take in the newest frames — tactile (B, 2, 35, 20, 3) mm, wrench (B, 4, 6) the four
+        120 Hz samples up to each frame's observation (`policies.inputs.causal_wrench`) — and return
+        their latents z_t (B, D)."""
+        h = self.model.horizon
+        z = self.model.tokenizer(tactile)
+        self.latents = (self.latents or [z] * h)[1:] + [z]
+        self.wrench = (self.wrench or [wrench] * h)[1:] + [wrench]
+        return z
+
+    @torch.inference_mode()
+    def predict(self) -> torch.Tensor:
+        """ẑ (B, H, D): the chunk forecast from the last H observed frames."""
+        model, h = self.model, self.model.horizon
+        chunk = torch.stack(self.latents, dim=1)                                   # (B, H, D)
+        if model.condition == "wrench":
+            condition = model.encoder(torch.cat(self.wrench, dim=1), causal_windows=True)   # (B, 4H, 6) → (B, H, D)
+        else:
+            condition = model.constant.expand(len(chunk), h, -1)
+        return model.predictor(chunk, condition)
+
+    def step(self, tactile: torch.Tensor, wrench: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """observe + predict: (ẑ (B, H, D), z_t (B, D)); unbatched inputs give unbatched outputs."""
+        single = tactile.ndim == 4
+        if single:
+            tactile, wrench = tactile[None], wrench[None]
+        z = self.observe(tactile, wrench)
+        predicted = self.predict()
+        return (predicted[0], z[0]) if single else (predicted, z)

@@ -1,1 +1,0 @@
-"""Policies at run time: the inputs every method reads, the method registry, the runtime interface."""
