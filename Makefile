@@ -37,11 +37,11 @@ probe: install
 
 # throughput of the cell beside robosuite's Lift (installs robosuite in .venv-robosuite)
 bench-sim: install
-	$(BIN)/python benchmarks/sim_throughput.py --repeats 5 --json out/bench-sim.json
+	$(BIN)/python benchmarks/performance/sim_throughput.py --repeats 5 --json out/bench-sim.json
 
 # recording throughput and file sizes of tfs collect (RGB, 2 workers)
 bench-collect: install
-	$(BIN)/python benchmarks/collect_throughput.py --episodes 20 --workers 2 --json out/bench-collect.json
+	$(BIN)/python benchmarks/performance/collect_throughput.py --episodes 20 --workers 2 --json out/bench-collect.json
 
 # the scripted experts' success over 50 seeds per task setting (the issue's acceptance figure)
 bench-experts: install
@@ -53,11 +53,11 @@ bench-wm-conditions: install
 	rm -rf out/wm_data; for spec in "wiping 60" "wiping_p 40" "swiping 40" "locking 40" "insertion 30" "primitives 100"; do \
 	  set -- $$spec; $(BIN)/tfs collect --task $$1 --episodes $$2 --out out/wm_data/$$1 || exit 1; done
 	$(BIN)/tfs convert out/wm_data/* --to store --out out/wm_data/store.h5 --valid-ratio 0.15
-	$(BIN)/python benchmarks/wm_conditions.py out/wm_data/store.h5 --preset cpu --out out/wm_conditions
+	$(BIN)/python -m tfs_cli.evaluate.conditions out/wm_data/store.h5 --preset cpu --out out/wm_conditions
 
 # the full Table I through tfs bench, timed (docs/performance.md): needs at least one checkpoint per method under runs/
 bench-table1: install
-	rm -rf out/table1; $(BIN)/python benchmarks/table1_timing.py --runs runs --out out/table1 --workers 2
+	rm -rf out/table1; $(BIN)/python benchmarks/performance/table1_timing.py --runs runs --out out/table1 --workers 2
 
 # the reference rows (docs/benchmark.md#reference-rows): 10 demos per setting without RGB, mean and replay fitted on
 # them (a perturbation setting adds its nominal demos), the expert and the three references on the eight settings.
@@ -78,7 +78,7 @@ bench-references: install
 # the fingerprint of fixed-seed behaviour (store, training metrics, bench records) against the
 # recorded one: a restructuring must leave it identical (rewrite it with --write after a wanted change)
 bench-behaviour: install
-	$(BIN)/python benchmarks/behaviour_check.py --check benchmarks/behaviour.json
+	$(BIN)/python benchmarks/checks/behaviour.py --check benchmarks/checks/behaviour.json
 
 # regenerate every picture in docs/img
 docs-figures: install

@@ -47,7 +47,7 @@ def report(
     out: Path = typer.Option(None, "--out", help="Write the report to this file (default: standard output)."),
     figures: Path = typer.Option(None, "--figures", help="Write the Table I bar chart (PNG and PDF) into this folder."),
     wm_eval: list[Path] = typer.Option(None, "--wm-eval", metavar="JSON", help="A `tfs eval wm --json` file or the results.json of "
-                                                               "benchmarks/wm_conditions.py, for Table II (repeatable)."),
+                                                               "python -m tfs_cli.evaluate.conditions, for Table II (repeatable)."),
     metric: str = typer.Option("score", "--metric", help="score (completion score) or success (success rate)."),
 ) -> None:
     """Tables I–III, inference rates and (--paired) significance tests, with 95% intervals."""

@@ -1,4 +1,4 @@
-"""Load world-model evaluations for Table II: `tfs eval wm --json` files and benchmarks/wm_conditions.py's results.json."""
+"""Load world-model evaluations for Table II: `tfs eval wm --json` files and the condition study's results.json (tfs_cli.evaluate.conditions)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 from tfs_cli.errors import TfsError
 from tfs_cli.vocabulary import WM_CONDITIONS
 
-WRITERS = "`tfs eval wm --json FILE` or benchmarks/wm_conditions.py (OUT/results.json)"
+WRITERS = "`tfs eval wm --json FILE` or `python -m tfs_cli.evaluate.conditions` (OUT/results.json)"
 
 
 def _runs(data: dict, path: Path) -> list[dict]:

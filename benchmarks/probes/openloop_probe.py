@@ -8,7 +8,7 @@ correlation mean the policy has not learned to read where to go. Last, the image
 RMS change (mm) of the zero-noise actions when each episode is shown the images of the next
 listed one — zero for a policy that ignores its camera.
 
-    python benchmarks/openloop_probe.py runs/policy/dp/locking data/locking --episodes 0,6,54 [--frames 60]
+    python benchmarks/probes/openloop_probe.py runs/policy/dp/locking data/locking --episodes 0,6,54 [--frames 60]
 """
 
 from __future__ import annotations

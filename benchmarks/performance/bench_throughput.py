@@ -7,7 +7,7 @@ a failing policy), and, with `--policy FOLDER`, a trained checkpoint through the
 Reports trials/s, the worker CPU time per trial, the split, and the time the 960 trials of
 Table I (6 methods x 8 settings x 20) would take at each rate.
 
-    python benchmarks/bench_throughput.py [--trials 2] [--workers 1,2] [--tasks all] [--batch 10]
+    python benchmarks/performance/bench_throughput.py [--trials 2] [--workers 1,2] [--tasks all] [--batch 10]
                                           [--policy runs/policy/tacforesight/wiping]
 """
 

@@ -1,7 +1,7 @@
 """A fingerprint of the toolkit's behaviour on fixed seeds, to show a restructuring changes none.
 
-    python benchmarks/behaviour_check.py --write benchmarks/behaviour.json   # record the reference
-    python benchmarks/behaviour_check.py --check benchmarks/behaviour.json   # compare; exit 1 on a difference
+    python benchmarks/checks/behaviour.py --write benchmarks/checks/behaviour.json   # record the reference
+    python benchmarks/checks/behaviour.py --check benchmarks/checks/behaviour.json   # compare; exit 1 on a difference
 
 In a temporary folder, `test` preset, one thread: collect 3 Swiping demos (seeds 0–2, with the
 camera), convert them to a store, train the world model and DP and TacForeSight for a few steps,

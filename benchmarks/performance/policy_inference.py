@@ -2,7 +2,7 @@
 (world-model tokenizer and predictor on the newest frame, vision encoder, proprio MLP, fusion,
 the flow or diffusion sampler every n steps), amortised over the executed chunk.
 
-    python benchmarks/policy_inference.py [--preset cpu] [--methods tacforesight,dp,...] [--steps 400]
+    python benchmarks/performance/policy_inference.py [--preset cpu] [--methods tacforesight,dp,...] [--steps 400]
         [--device cpu] [--json out.json]
 
 Weights are freshly initialised (speed does not depend on them); the paper preset's frozen

@@ -5,7 +5,7 @@ above the rim, its smallest horizontal offset from the hole's centre, with the t
 Reads the simulator's privileged state every frame of the same rollout `tfs bench` runs
 (seeds seed_base + k).
 
-    python benchmarks/adjustment_probe.py runs/policy/tacforesight/adjustment [--trials 20]
+    python benchmarks/probes/adjustment_probe.py runs/policy/tacforesight/adjustment [--trials 20]
 
 Reference: stage 1 needs |tilt| ≤ 3° for 0.5 s; the tube (16 mm square) enters the 17 mm hole
 when its end is within 0.5 mm of the centre on both axes and it is upright.

@@ -5,7 +5,7 @@ random windows the way the world-model trainer will (tactile and wrench over H f
 the policy trainer will (RGB, state, action chunks), from the in-memory arrays, and reports
 batches per second and the time of the one-off load.
 
-    python benchmarks/store_loading.py store.h5 [--batch 64] [--window 16] [--batches 200]
+    python benchmarks/performance/store_loading.py store.h5 [--batch 64] [--window 16] [--batches 200]
 """
 
 from __future__ import annotations

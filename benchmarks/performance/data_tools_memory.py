@@ -4,7 +4,7 @@ Makes a dataset of N episodes by copying one recorded episode file N times (same
 content as real ones), then runs each command in a child process and reports its peak RSS
 (resource.getrusage of the children) and wall time.
 
-    python benchmarks/data_tools_memory.py EPISODE.h5 [--episodes 500]
+    python benchmarks/performance/data_tools_memory.py EPISODE.h5 [--episodes 500]
 """
 
 from __future__ import annotations

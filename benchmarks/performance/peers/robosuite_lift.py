@@ -6,7 +6,7 @@ up, then times N env.step calls with small random actions. Env creation and
 any resets are kept out of the timed region. Prints one JSON line on stdout;
 robosuite's own logging goes to stderr.
 
-    MUJOCO_GL=egl .venv-robosuite/bin/python benchmarks/peers/robosuite_lift.py --frames 300
+    MUJOCO_GL=egl .venv-robosuite/bin/python benchmarks/performance/peers/robosuite_lift.py --frames 300
 """
 
 import argparse

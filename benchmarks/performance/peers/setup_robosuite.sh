@@ -5,7 +5,7 @@
 # On failure prints "robosuite peer unavailable: <reason>" to stderr, exits 3.
 set -u
 
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
 VENV="$ROOT/.venv-robosuite"
 PY="$VENV/bin/python"
 LOG="$(mktemp)"

@@ -4,7 +4,7 @@ For each task setting: collect a fresh dataset of `--episodes` expert episodes i
 temporary folder and report episode-seconds recorded per wall-second (worker start-up
 included), the expert's success rate, and the file size per 30 s of episode.
 
-    python benchmarks/collect_throughput.py [--episodes 20] [--workers 2] [--tasks wiping,swiping]
+    python benchmarks/performance/collect_throughput.py [--episodes 20] [--workers 2] [--tasks wiping,swiping]
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ measured wall time is an upper bound. Stand-in trials are timing only, never res
 records are kept apart, and `OUT/results/trials.jsonl` holds the trials of real cells only,
 for `tfs report`.
 
-    python benchmarks/table1_timing.py --runs runs --out out/table1 [--workers 2] [--trials 20]
+    python benchmarks/performance/table1_timing.py --runs runs --out out/table1 [--workers 2] [--trials 20]
 
 Prints the wall time, trials/s, and the per-trial split (setup, simulation, inference) per method;
 writes `OUT/timing.json`.

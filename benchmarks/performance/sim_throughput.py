@@ -7,10 +7,10 @@ Workloads (one core: BLAS and OpenMP threads pinned to 1):
 Reports frames/s of 30 Hz data (and × real time), the median of several repeats, and the split
 of wall time into physics + control, tactile, wrench and rendering (measured by wrapping those
 calls). Then runs robosuite's Lift (Panda, OSC_POSE, one 96 x 96 eye-in-hand camera) in its own
-venv (benchmarks/peers/setup_robosuite.sh) and prints the ratio; that row is skipped with a
+venv (benchmarks/performance/peers/setup_robosuite.sh) and prints the ratio; that row is skipped with a
 message if robosuite cannot be installed.
 
-    python benchmarks/sim_throughput.py [--repeats 3] [--no-peer] [--json out.json]
+    python benchmarks/performance/sim_throughput.py [--repeats 3] [--no-peer] [--json out.json]
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from tfs_cli.config import load_preset  # noqa: E402
 from tfs_cli.sim import probe  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 class Timed:
@@ -89,12 +89,12 @@ def _timed(rig: probe.Rig, work) -> dict:
 
 
 def peer(camera: bool = True) -> dict | None:
-    setup = subprocess.run(["bash", str(ROOT / "benchmarks/peers/setup_robosuite.sh")], capture_output=True, text=True)
+    setup = subprocess.run(["bash", str(ROOT / "benchmarks/performance/peers/setup_robosuite.sh")], capture_output=True, text=True)
     if setup.returncode != 0:
         print(setup.stderr.strip() or "robosuite peer unavailable", file=sys.stderr)
         return None
     args = ["--frames", "300"] + (["--camera-size", "96"] if camera else ["--no-camera"])
-    run = subprocess.run([str(ROOT / ".venv-robosuite/bin/python"), str(ROOT / "benchmarks/peers/robosuite_lift.py"),
+    run = subprocess.run([str(ROOT / ".venv-robosuite/bin/python"), str(ROOT / "benchmarks/performance/peers/robosuite_lift.py"),
                           *args], capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"})
     if run.returncode != 0:
         print(f"robosuite peer failed: {run.stderr.strip().splitlines()[-1:]}", file=sys.stderr)

@@ -1,6 +1,6 @@
 """Training throughput of TacForceWM and how much faster the data loader is than a step.
 
-    python benchmarks/wm_training.py STORE.h5 [--preset cpu] [--steps 20]
+    python benchmarks/performance/wm_training.py STORE.h5 [--preset cpu] [--steps 20]
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 (one environment), amortised over the executed chunk, and the latency of the steps that re-plan
 (p50/p99) against those that do not. Weights are random (the cost does not depend on them).
 
-    python benchmarks/baseline_inference_kr.py [--preset cpu] [--steps 400] [--methods kinedex rdp]
+    python benchmarks/performance/baseline_inference_kr.py [--preset cpu] [--steps 400] [--methods kinedex rdp]
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ spatial-softmax pooling and random crops at the cpu preset) from scratch, and pr
 RMSE on held-out episodes. A high R² says the image holds the socket's position, so a policy that
 misses the socket fails to use it rather than to see it.
 
-    python benchmarks/locking_vision_probe.py data/locking [--frames 45] [--steps 1500]
+    python benchmarks/probes/locking_vision_probe.py data/locking [--frames 45] [--steps 1500]
 """
 
 from __future__ import annotations

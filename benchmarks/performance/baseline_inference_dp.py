@@ -3,7 +3,7 @@ runtime's act() on one environment's observations, step after step. Reports the 
 amortised over executed chunks (calls per second, re-planning included) and the latency of the
 re-planning calls and of the others (p50/p99). Weights are random: the cost does not depend on them.
 
-    python benchmarks/baseline_inference_dp.py [--preset cpu] [--steps 400] [--methods dp dp_tf foar] [--set K=V]
+    python benchmarks/performance/baseline_inference_dp.py [--preset cpu] [--steps 400] [--methods dp dp_tf foar] [--set K=V]
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@ and at that moment the bulb axis's horizontal offset from the socket axis and th
 (mod 180°, the two pins are symmetric). Reads the simulator's privileged state every frame of
 the same rollout `tfs bench` runs (seeds seed_base + k).
 
-    python benchmarks/locking_probe.py runs/policy/tacforesight/locking [--trials 6]
+    python benchmarks/probes/locking_probe.py runs/policy/tacforesight/locking [--trials 6]
 
 Reference: the base seats when its axis is within 1.5 mm of the socket's (radius 15 mm in a
 16.5 mm bore); the pins ride 3.5–8.5 mm above the floor in the channel; the wall is 25 mm tall.

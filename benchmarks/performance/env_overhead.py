@@ -6,7 +6,7 @@ replays the actions and ends the row after `--frames`) and as one episode of
 setup (building the cell, the task's lead-in). Runs alternate, `--repeats` of each, without and
 with the wrist image; the figure is the ratio of the medians.
 
-    python benchmarks/env_overhead.py [--setting swiping] [--frames 300] [--repeats 7] [--preset cpu]
+    python benchmarks/performance/env_overhead.py [--setting swiping] [--frames 300] [--repeats 7] [--preset cpu]
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """World-model latency for one control step on one CPU core (StreamingWM: tokenize the newest
 frame, reuse cached latents, encode the force condition, predict the chunk).
 
-    python benchmarks/wm_inference.py [--preset cpu] [--steps 300]
+    python benchmarks/performance/wm_inference.py [--preset cpu] [--steps 300]
 """
 
 from __future__ import annotations
