@@ -3,9 +3,9 @@ stage-time log that sums a pipeline's measured duration over its invocations."""
 
 import json
 
+from tfs_cli.cli.stages import measured_times, plan_stages, record_stage_time
 from tfs_cli.config import load_preset
 from tfs_cli.data.manifest import EpisodeEntry, Manifest, episode_name
-from tfs_cli.pipeline import measured_times, plan_stages, record_stage_time
 
 ORDER = ["collect", "validate", "convert", "wm", "train policy", "bench", "report"]   # world models: train, eval
 

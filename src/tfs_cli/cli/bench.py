@@ -7,6 +7,7 @@ import time
 from collections import Counter, defaultdict
 from datetime import datetime
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console, Group
@@ -15,39 +16,50 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
-from tfs_cli.cli.common import OVERRIDES, PRESET
+from tfs_cli.cli.common import Overrides, Preset
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
-from tfs_cli.workspace import TRIALS
+from tfs_cli.workspace import TRIALS, Workspace
 
-RESULTS = Path("results")
+WORKSPACE = Workspace()
 
 
 def bench(
-    methods: str = typer.Option(None, "--methods", help="Methods, comma-separated (expert: the scripted demonstrators; "
-                                "zero, mean, replay: the reference rows). Default: tacforesight (none with --ablations "
-                                "or --policy)."),
-    baselines: str = typer.Option("", "--baselines", help="Baselines to add: dp,dp_tf,kinedex,foar,rdp or all."),
-    ablations: str = typer.Option("", "--ablations", help="Table III variants to add on wiping, wiping_p and "
-                                  "swiping_p (with tacforesight), comma-separated or all."),
-    policy: str = typer.Option(None, "--policy", help="Bench your own policy: module.path:factory or file.py:factory; "
-                               "factory(setting, preset) returns an object with reset(seeds) and act(observation)."),
-    name: str = typer.Option(None, "--name", help="Method name the --policy is recorded under. Default: the "
-                             "factory's name."),
-    tasks: str = typer.Option("all", "--tasks", help="Task settings, comma-separated, or all (Table I's eight)."),
-    trials: int = typer.Option(None, "--trials", min=1, help="Trials per method and setting. Default: the preset's (20)."),
-    runs: Path = typer.Option(Path("runs"), "--runs", help="Folder holding policy/<method>/<setting>/ checkpoints."),
-    out: Path = typer.Option(None, "--out", help="Results folder. Default: results/<timestamp>, or results/latest "
-                             "with --resume."),
-    workers: int = typer.Option(min(2, os.cpu_count() or 1), "--workers", min=1, help="Worker processes (Ray CPUs)."),
-    backend: str = typer.Option("local", "--backend", help="local (processes) or ray."),
-    ray_address: str = typer.Option(None, "--ray-address", help="Ray cluster to join. Default: start a local one."),
-    videos: str = typer.Option("none", "--videos", help="Videos of failures, all trials, or none."),
-    resume: bool = typer.Option(False, "--resume", help="Continue a results folder: run only trials without a record."),
-    seed_base: int = typer.Option(None, "--seed-base", min=0, help="First evaluation seed: trial k runs seed_base + k. "
-                                  "Default: the preset's (100000)."),
-    preset: str = PRESET,
-    overrides: list[str] = OVERRIDES,
+    methods: Annotated[str, typer.Option("--methods",
+                                         help="Methods, comma-separated (expert: the scripted demonstrators; "
+                                              "zero, mean, replay: the reference rows). Default: tacforesight "
+                                              "(none with --ablations or --policy).")] = None,
+    baselines: Annotated[str, typer.Option("--baselines",
+                                           help="Baselines to add: dp,dp_tf,kinedex,foar,rdp or all.")] = "",
+    ablations: Annotated[str, typer.Option("--ablations", help="Table III variants to add on wiping, wiping_p and "
+                                           "swiping_p (with tacforesight), comma-separated or all.")] = "",
+    policy: Annotated[str, typer.Option("--policy",
+                                        help="Bench your own policy: module.path:factory or file.py:factory; "
+                                             "factory(setting, preset) returns an object with reset(seeds) and "
+                                             "act(observation).")] = None,
+    name: Annotated[str, typer.Option("--name", help="Method name the --policy is recorded under. Default: the "
+                                      "factory's name.")] = None,
+    tasks: Annotated[str, typer.Option("--tasks",
+                                       help="Task settings, comma-separated, or all (Table I's eight).")] = "all",
+    trials: Annotated[int, typer.Option("--trials", min=1,
+                                        help="Trials per method and setting. Default: the preset's (20).")] = None,
+    runs: Annotated[Path, typer.Option("--runs",
+                                       help="Folder holding policy/<method>/<setting>/ checkpoints.")] = WORKSPACE.runs,
+    out: Annotated[Path, typer.Option("--out", help="Results folder. Default: results/<timestamp>, or results/latest "
+                                      "with --resume.")] = None,
+    workers: Annotated[int, typer.Option("--workers", min=1,
+                                         help="Worker processes (Ray CPUs).")] = min(2, os.cpu_count() or 1),
+    backend: Annotated[str, typer.Option("--backend", help="local (processes) or ray.")] = "local",
+    ray_address: Annotated[str, typer.Option("--ray-address",
+                                             help="Ray cluster to join. Default: start a local one.")] = None,
+    videos: Annotated[str, typer.Option("--videos", help="Videos of failures, all trials, or none.")] = "none",
+    resume: Annotated[bool, typer.Option("--resume",
+                                         help="Continue a results folder: run only trials without a record.")] = False,
+    seed_base: Annotated[int, typer.Option("--seed-base", min=0,
+                                           help="First evaluation seed: trial k runs seed_base + k. "
+                                                "Default: the preset's (100000).")] = None,
+    preset: Preset = "cpu",
+    overrides: Overrides = None,
 ) -> None:
     """Roll out every method on every task setting for --trials paired trials; one JSON line per trial."""
     from tfs_cli.bench.plan import BenchPlan, parse_list, plan_cells
@@ -108,10 +120,10 @@ def _results_folder(out: Path | None, resume: bool) -> Path:
     if out is not None:
         return out
     if resume:
-        if not (RESULTS / "latest").exists():
+        if not WORKSPACE.latest.exists():
             raise TfsError("nothing to resume: results/latest does not exist; give --out")
-        return (RESULTS / "latest").resolve()
-    return RESULTS / datetime.now().strftime("%Y%m%d-%H%M%S")
+        return WORKSPACE.latest.resolve()
+    return WORKSPACE.results / datetime.now().strftime("%Y%m%d-%H%M%S")
 
 
 class _Board:

@@ -5,29 +5,34 @@ from __future__ import annotations
 import os
 import time
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
-from tfs_cli.cli.common import OVERRIDES, PRESET
+from tfs_cli.cli.common import Overrides, Preset
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
+from tfs_cli.workspace import Workspace
 
 
 def collect(
-    task: str = typer.Option(..., "--task", help="Task setting (see `tfs tasks`) or a task YAML file."),
-    episodes: int = typer.Option(50, "--episodes", min=1, help="Episodes to hold when done (successes, unless --keep-failures)."),
-    out: Path = typer.Option(None, "--out", help="Dataset folder (default: data/<task>)."),
-    seed: int = typer.Option(None, "--seed", help="First seed (default 0); episode seeds are seed, seed+1, ...; "
-                             "--resume keeps the dataset's and refuses another."),
-    workers: int = typer.Option(min(2, os.cpu_count() or 1), "--workers", min=1, help="Recording processes."),
-    resume: bool = typer.Option(False, "--resume", help="Continue an existing dataset to --episodes."),
-    keep_failures: bool = typer.Option(False, "--keep-failures", help="Also keep episodes the expert failed."),
-    no_rgb: bool = typer.Option(False, "--no-rgb", help="Record without the wrist camera."),
-    preset: str = PRESET,
-    overrides: list[str] = OVERRIDES,
+    task: Annotated[str, typer.Option("--task", help="Task setting (see `tfs tasks`) or a task YAML file.")],
+    episodes: Annotated[int, typer.Option("--episodes", min=1,
+                                          help="Episodes to hold when done (successes, unless --keep-failures).")] = 50,
+    out: Annotated[Path, typer.Option("--out", help="Dataset folder (default: data/<task>).")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="First seed (default 0); episode seeds are seed, seed+1, ...; "
+                                      "--resume keeps the dataset's and refuses another.")] = None,
+    workers: Annotated[int, typer.Option("--workers", min=1,
+                                         help="Recording processes.")] = min(2, os.cpu_count() or 1),
+    resume: Annotated[bool, typer.Option("--resume", help="Continue an existing dataset to --episodes.")] = False,
+    keep_failures: Annotated[bool, typer.Option("--keep-failures",
+                                                help="Also keep episodes the expert failed.")] = False,
+    no_rgb: Annotated[bool, typer.Option("--no-rgb", help="Record without the wrist camera.")] = False,
+    preset: Preset = "cpu",
+    overrides: Overrides = None,
 ) -> None:
     """Record scripted-expert episodes of a task setting into HDF5 files with a manifest."""
     from tfs_cli.collect import CollectPlan
@@ -36,7 +41,7 @@ def collect(
 
     spec = load_task_spec(task)
     sim_cfg = load_preset(preset, overrides or [])["sim"]
-    out = out or Path("data") / spec["name"]
+    out = out or Workspace().dataset(spec["name"])
     if out.exists() and not out.is_dir():
         raise TfsError(f"--out {out} is a file: give a folder")
     plan = CollectPlan(spec=spec, sim_cfg=sim_cfg, preset=preset, out=out, episodes=episodes, base_seed=seed,

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
 from tfs_cli.errors import TfsError
 
-PRESET = typer.Option("cpu", "--preset", help="Preset name (test, cpu, paper) or a YAML file.")
-OVERRIDES = typer.Option(None, "--set", help="Override a preset key, e.g. --set sim.camera.width=128 (repeatable).")
-SEED = typer.Option(0, "--seed", help="Random seed; the same seed gives bit-identical arrays.")
+Preset = Annotated[str, typer.Option("--preset", help="Preset name (test, cpu, paper) or a YAML file.")]
+Overrides = Annotated[list[str], typer.Option("--set", help="Override a preset key, e.g. --set sim.camera.width=128 "
+                                              "(repeatable).")]
+Seed = Annotated[int, typer.Option("--seed", help="Random seed; the same seed gives bit-identical arrays.")]
 
 
 def store_file(path: Path) -> Path:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
@@ -16,13 +17,19 @@ SUFFIXES = {"store": ".h5", "lerobot": "", "robomimic": ".hdf5", "zarr": ".zarr"
 
 
 def convert(
-    sources: list[Path] = typer.Argument(..., help="Dataset folders (from `tfs collect`)."),
-    to: str = typer.Option("episodes", "--to", help=f"Target format: {', '.join(FORMATS)} (episodes with --from)."),
-    source_format: str = typer.Option(None, "--from", help="Import foreign files instead: hdf5 (needs --map)."),
-    mapping: Path = typer.Option(None, "--map", help="Mapping of the foreign keys and rates to ours (YAML)."),
-    out: Path = typer.Option(..., "--out", help="Output: store .h5, LeRobot folder, robomimic .hdf5, zarr folder .zarr."),
-    valid_ratio: float = typer.Option(0.1, "--valid-ratio", min=0.0, max=0.9, help="Episodes held out for validation."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the train/valid split."),
+    sources: Annotated[list[Path], typer.Argument(help="Dataset folders (from `tfs collect`).")],
+    *,
+    to: Annotated[str, typer.Option("--to",
+                                    help=f"Target format: {', '.join(FORMATS)} (episodes with --from).")] = "episodes",
+    source_format: Annotated[str, typer.Option("--from",
+                                               help="Import foreign files instead: hdf5 (needs --map).")] = None,
+    mapping: Annotated[Path, typer.Option("--map",
+                                          help="Mapping of the foreign keys and rates to ours (YAML).")] = None,
+    out: Annotated[Path, typer.Option("--out",
+                                      help="Output: store .h5, LeRobot folder, robomimic .hdf5, zarr folder .zarr.")],
+    valid_ratio: Annotated[float, typer.Option("--valid-ratio", min=0.0, max=0.9,
+                                               help="Episodes held out for validation.")] = 0.1,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the train/valid split.")] = 0,
 ) -> None:
     """Convert datasets to another format; written atomically."""
     from tfs_cli.data.export import export_robomimic, export_zarr

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
@@ -21,8 +22,8 @@ def _existing(path: Path) -> Path:
 
 
 def validate(
-    path: Path = typer.Argument(..., help="A dataset folder, a folder of episodes, or one episode file."),
-    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    path: Annotated[Path, typer.Argument(help="A dataset folder, a folder of episodes, or one episode file.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
     """Check episodes against their schema (and the manifest); exit 0 only when clean (and not empty)."""
     from tfs_cli.data.schema import schemas_text
@@ -57,8 +58,8 @@ def validate(
 
 
 def info(
-    path: Path = typer.Argument(..., help="A dataset folder or a folder of episode files."),
-    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    path: Annotated[Path, typer.Argument(help="A dataset folder or a folder of episode files.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:
     """Episodes, schema, frames, hours, settings, success and scores, per-stream statistics, disk size."""
     from tfs_cli.data.info import STREAMS, dataset_info, to_json
@@ -105,10 +106,11 @@ def info(
 
 
 def view(
-    episode: Path = typer.Argument(..., help="An episode .h5 file."),
-    out: Path = typer.Option(None, "--out", help="Video to write (.mp4) (default: the episode's name)."),
-    png: bool = typer.Option(False, "--png", help="Write a contact sheet of 8 frames (.png) instead of a video."),
-    fps: float = typer.Option(30.0, "--fps", min=1.0, help="Frames per second of the video."),
+    episode: Annotated[Path, typer.Argument(help="An episode .h5 file.")],
+    out: Annotated[Path, typer.Option("--out", help="Video to write (.mp4) (default: the episode's name).")] = None,
+    png: Annotated[bool, typer.Option("--png",
+                                      help="Write a contact sheet of 8 frames (.png) instead of a video.")] = False,
+    fps: Annotated[float, typer.Option("--fps", min=1.0, help="Frames per second of the video.")] = 30.0,
 ) -> None:
     """A synchronised video of an episode: wrist RGB, both tactile maps, wrench traces, events, score."""
     from tfs_cli.data.episode import read_episode
@@ -139,8 +141,8 @@ dataset_app = typer.Typer(no_args_is_help=True, help="Edit datasets: merge, spli
 
 
 @dataset_app.command("merge", help="Copy the episodes of several datasets into a new one.")
-def dataset_merge(sources: list[Path] = typer.Argument(..., help="Dataset folders."),
-                  out: Path = typer.Option(..., "--out", help="The new dataset folder.")) -> None:
+def dataset_merge(sources: Annotated[list[Path], typer.Argument(help="Dataset folders.")],
+                  out: Annotated[Path, typer.Option("--out", help="The new dataset folder.")]) -> None:
     from tfs_cli.data.edit import merge
 
     merged = merge(sources, out)
@@ -148,9 +150,9 @@ def dataset_merge(sources: list[Path] = typer.Argument(..., help="Dataset folder
 
 
 @dataset_app.command("split", help="Record a train/valid split by episode in the manifest.")
-def dataset_split(folder: Path = typer.Argument(..., help="A dataset folder."),
-                  valid_ratio: float = typer.Option(0.1, "--valid-ratio", min=0.0, max=0.9),
-                  seed: int = typer.Option(0, "--seed")) -> None:
+def dataset_split(folder: Annotated[Path, typer.Argument(help="A dataset folder.")],
+                  valid_ratio: Annotated[float, typer.Option("--valid-ratio", min=0.0, max=0.9)] = 0.1,
+                  seed: Annotated[int, typer.Option("--seed")] = 0) -> None:
     from tfs_cli.data.edit import split
 
     splits = split(folder, valid_ratio, seed)
@@ -158,9 +160,11 @@ def dataset_split(folder: Path = typer.Argument(..., help="A dataset folder."),
 
 
 @dataset_app.command("drop", help="Delete episodes by index or every failed one (file and manifest entry).")
-def dataset_drop(folder: Path = typer.Argument(..., help="A dataset folder."),
-                 index: str = typer.Option(None, "--index", help="Comma-separated indices in manifest order."),
-                 failures: bool = typer.Option(False, "--failures", help="Drop every episode that failed.")) -> None:
+def dataset_drop(folder: Annotated[Path, typer.Argument(help="A dataset folder.")],
+                 index: Annotated[str, typer.Option("--index",
+                                                    help="Comma-separated indices in manifest order.")] = None,
+                 failures: Annotated[bool, typer.Option("--failures",
+                                                        help="Drop every episode that failed.")] = False) -> None:
     from tfs_cli.data.edit import drop
 
     if index is None and not failures:

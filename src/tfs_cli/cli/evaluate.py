@@ -4,30 +4,33 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
 
 from tfs_cli.cli.common import store_file
 from tfs_cli.errors import TfsError
+from tfs_cli.workspace import MODEL
 
 eval_app = typer.Typer(no_args_is_help=True, help="Evaluate trained models.")
 
 
 @eval_app.command("wm", help="MSE, cosine and symmetric KL between predicted and target latents.")
 def eval_wm(
-    ckpt: Path = typer.Option(..., "--ckpt", help="A run folder from `tfs train wm`."),
-    data: Path = typer.Option(..., "--data", help="A training store (.h5)."),
-    split: str = typer.Option("valid", "--split", help="valid or train."),
-    as_json: Path = typer.Option(None, "--json", help="Also write the metrics to this JSON file."),
-    figures: Path = typer.Option(None, "--figures", help="Also write Fig. 5(a) (latent timelines of a Locking and "
-                                 "a Wiping episode) and Fig. 5(b) (t-SNE of the primitives) into this folder."),
+    ckpt: Annotated[Path, typer.Option("--ckpt", help="A run folder from `tfs train wm`.")],
+    data: Annotated[Path, typer.Option("--data", help="A training store (.h5).")],
+    split: Annotated[str, typer.Option("--split", help="valid or train.")] = "valid",
+    as_json: Annotated[Path, typer.Option("--json", help="Also write the metrics to this JSON file.")] = None,
+    figures: Annotated[Path, typer.Option("--figures", help="Also write Fig. 5(a) (latent timelines of a Locking and "
+                                          "a Wiping episode) and Fig. 5(b) (t-SNE of the primitives) into this "
+                                          "folder.")] = None,
 ) -> None:
     from tfs_cli.atomic import write_json
     from tfs_cli.evaluate.wm import eval_wm as run_eval
 
-    if not (ckpt / "model.safetensors").exists():
-        raise TfsError(f"{ckpt} holds no trained model (model.safetensors): train one with `tfs train wm`")
+    if not (ckpt / MODEL).exists():
+        raise TfsError(f"{ckpt} holds no trained model ({MODEL}): train one with `tfs train wm`")
     if split not in ("valid", "train"):
         raise TfsError("--split must be valid or train")
     store_file(data)
@@ -44,10 +47,12 @@ def eval_wm(
 
 @eval_app.command("policy", help="Fig. 6: the policy's tactile-guided gate over one episode's tactile resultant.")
 def eval_policy(
-    ckpt: Path = typer.Option(..., "--ckpt", help="A run folder from `tfs train policy` (a method with the gate)."),
-    data: Path = typer.Option(..., "--data", help="A training store (.h5) with the episode."),
-    figures: Path = typer.Option(..., "--figures", help="Folder for fig6.png, fig6.pdf and fig6.json."),
-    task: str = typer.Option("wiping_p", "--task", help="Task setting of the episode (held out when possible)."),
+    ckpt: Annotated[Path, typer.Option("--ckpt",
+                                       help="A run folder from `tfs train policy` (a method with the gate).")],
+    data: Annotated[Path, typer.Option("--data", help="A training store (.h5) with the episode.")],
+    figures: Annotated[Path, typer.Option("--figures", help="Folder for fig6.png, fig6.pdf and fig6.json.")],
+    task: Annotated[str, typer.Option("--task",
+                                      help="Task setting of the episode (held out when possible).")] = "wiping_p",
 ) -> None:
     from tfs_cli.evaluate.figures import describe_policy_figure, policy_figure
 

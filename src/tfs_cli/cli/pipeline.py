@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import time
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
@@ -12,6 +13,7 @@ from rich.table import Table
 
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
+from tfs_cli.workspace import REPORT
 
 
 def _duration(seconds: float) -> str:
@@ -21,14 +23,14 @@ def _duration(seconds: float) -> str:
 
 
 def pipeline(
-    preset: str = typer.Option("quick", "--preset", help="quick (minutes, every stage), cpu (the full tables) or "
-                               "paper (the paper's sizes, GPUs), or a YAML file."),
-    out: Path = typer.Option(Path("."), "--out", help="Working folder: data/, runs/ and results/ go under it."),
-    dry_run: bool = typer.Option(False, "--dry-run", help="Print the plan and stop."),
+    preset: Annotated[str, typer.Option("--preset", help="quick (minutes, every stage), cpu (the full tables) or "
+                                        "paper (the paper's sizes, GPUs), or a YAML file.")] = "quick",
+    out: Annotated[Path, typer.Option("--out",
+                                      help="Working folder: data/, runs/ and results/ go under it.")] = Path("."),
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="Print the plan and stop.")] = False,
 ) -> None:
     """Run the whole chain in a working folder, skipping every stage whose outputs are complete."""
-    from tfs_cli.cli.app import app
-    from tfs_cli.pipeline import measured_times, plan_stages, record_stage_time
+    from tfs_cli.cli.stages import WORKSPACE, measured_times, plan_stages, record_stage_time
 
     cfg = load_preset(preset)
     out.mkdir(parents=True, exist_ok=True)
@@ -40,7 +42,7 @@ def pipeline(
     for column in ("stage", "command", "estimate"):
         table.add_column(column)
     for stage in stages:
-        table.add_row(stage.name, "tfs " + " ".join(stage.argv), "done" if stage.done else _duration(stage.estimate_s))
+        table.add_row(stage.name, stage.command.line(), "done" if stage.done else _duration(stage.estimate_s))
     console.print(table)
     console.print(f"to run: {sum(not s.done for s in stages)} of {len(stages)} stages, about "
                   f"{_duration(sum(s.estimate_s for s in stages if not s.done))}")
@@ -52,10 +54,12 @@ def pipeline(
             summary.append((stage.name, "skipped (complete)", 0.0))
             continue
         stage = plan_stages(preset_arg, cfg)[index]          # earlier stages may have completed this one's inputs
-        console.rule(f"[bold]{stage.name}[/]  tfs {' '.join(stage.argv)}")
+        console.rule(f"[bold]{stage.name}[/]  {stage.command.line()}")
         start, status = time.perf_counter(), "interrupted"
         try:
-            app(args=stage.argv, prog_name="tfs", standalone_mode=False)
+            stage.command()
+            status = "ran"
+        except typer.Exit:              # `tfs validate` found problems: it has listed them, and the chain goes on
             status = "ran"
         except TfsError as exc:
             status = "failed"
@@ -76,4 +80,4 @@ def pipeline(
                   f"{_duration(sum(measured.get(s.name, 0.0) for s in stages))}"
                   + ("" if all(s.name in measured for s in stages) else
                      f" ({sum(s.name not in measured for s in stages)} stages were complete before any logged run)"))
-    console.print(f"tables: {Path.cwd() / 'results/pipeline/report.md'}")
+    console.print(f"tables: {Path.cwd() / WORKSPACE.pipeline_results / REPORT}")

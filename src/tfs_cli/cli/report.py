@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
 from rich.markup import escape
 
 from tfs_cli.errors import TfsError
+from tfs_cli.workspace import Workspace
 
-DEFAULT_RESULTS = Path("results/latest")
+DEFAULT_RESULTS = Workspace().latest
 SUFFIXES = {".md": "markdown", ".tex": "latex", ".csv": "csv", ".html": "html", ".htm": "html"}
 
 
@@ -37,18 +39,25 @@ def _sources(results: list[Path] | None, wm_eval: list[Path]) -> list[Path]:
 
 
 def report(
-    results: list[Path] = typer.Argument(None, metavar="RESULTS",
-                                         help="Result folders holding trials.jsonl (default results/latest); "
-                                              "a later folder's trial replaces an earlier one's."),
-    fmt: str = typer.Option(None, "--format", help="markdown, latex, csv or html (default: from --out's suffix, "
-                                                   "else markdown)."),
-    with_paper: bool = typer.Option(False, "--paper", help="Show the paper's published numbers beside ours."),
-    paired: bool = typer.Option(False, "--paired", help="Add paired sign-flip tests of each method against Ours."),
-    out: Path = typer.Option(None, "--out", help="Write the report to this file (default: standard output)."),
-    figures: Path = typer.Option(None, "--figures", help="Write the Table I bar chart (PNG and PDF) into this folder."),
-    wm_eval: list[Path] = typer.Option(None, "--wm-eval", metavar="JSON", help="A `tfs eval wm --json` file or the results.json of "
-                                                               "python -m tfs_cli.evaluate.conditions, for Table II (repeatable)."),
-    metric: str = typer.Option("score", "--metric", help="score (completion score) or success (success rate)."),
+    results: Annotated[list[Path], typer.Argument(metavar="RESULTS",
+                                                  help="Result folders holding trials.jsonl (default results/latest); "
+                                                       "a later folder's trial replaces an earlier one's.")] = None,
+    fmt: Annotated[str, typer.Option("--format", help="markdown, latex, csv or html (default: from --out's suffix, "
+                                                            "else markdown).")] = None,
+    with_paper: Annotated[bool, typer.Option("--paper",
+                                             help="Show the paper's published numbers beside ours.")] = False,
+    paired: Annotated[bool, typer.Option("--paired",
+                                         help="Add paired sign-flip tests of each method against Ours.")] = False,
+    out: Annotated[Path, typer.Option("--out",
+                                      help="Write the report to this file (default: standard output).")] = None,
+    figures: Annotated[Path, typer.Option("--figures",
+                                          help="Write the Table I bar chart (PNG and PDF) into this folder.")] = None,
+    wm_eval: Annotated[list[Path], typer.Option("--wm-eval", metavar="JSON",
+                                                help="A `tfs eval wm --json` file or the results.json of "
+                                                     "python -m tfs_cli.evaluate.conditions, for Table II "
+                                                     "(repeatable).")] = None,
+    metric: Annotated[str, typer.Option("--metric",
+                                        help="score (completion score) or success (success rate).")] = "score",
 ) -> None:
     """Tables I–III, inference rates and (--paired) significance tests, with 95% intervals."""
     from tfs_cli import vocabulary

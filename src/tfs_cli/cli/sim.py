@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
 import typer
 from rich.console import Console
 from rich.table import Table
 
-from tfs_cli.cli.common import OVERRIDES, PRESET, SEED
+from tfs_cli.cli.common import Overrides, Preset, Seed
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
 
@@ -26,12 +27,14 @@ def _out_file(out: Path, suffixes: tuple[str, ...]) -> Path:
 
 @app.command("render", help="Render the cell or a task scene: a third-person view beside the wrist camera.")
 def render(
-    out: Path = typer.Option(Path("cell.png"), "--out", help="Image to write (.png or .pdf)."),
-    preset: str = PRESET,
-    overrides: list[str] = OVERRIDES,
-    settle_frames: int = typer.Option(15, "--settle-frames", min=0, help="Frames simulated before the picture."),
-    task: str = typer.Option(None, "--task", help="Render a task scene (see `tfs tasks`) instead of the probe rig."),
-    seed: int = SEED,
+    out: Annotated[Path, typer.Option("--out", help="Image to write (.png or .pdf).")] = Path("cell.png"),
+    preset: Preset = "cpu",
+    overrides: Overrides = None,
+    settle_frames: Annotated[int, typer.Option("--settle-frames", min=0,
+                                               help="Frames simulated before the picture.")] = 15,
+    task: Annotated[str, typer.Option("--task",
+                                      help="Render a task scene (see `tfs tasks`) instead of the probe rig.")] = None,
+    seed: Seed = 0,
 ) -> None:
     from tfs_cli.plots import side_by_side
     from tfs_cli.sim.cell import Cell
@@ -67,10 +70,10 @@ def render(
 
 @app.command("probe", help="Press, slide (±x) and twist on a test block; write a figure and the measured figures.")
 def probe(
-    out: Path = typer.Option(Path("probe"), "--out", help="Folder for probe.png and probe.json."),
-    preset: str = PRESET,
-    overrides: list[str] = OVERRIDES,
-    seed: int = SEED,
+    out: Annotated[Path, typer.Option("--out", help="Folder for probe.png and probe.json.")] = Path("probe"),
+    preset: Preset = "cpu",
+    overrides: Overrides = None,
+    seed: Seed = 0,
 ) -> None:
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 

@@ -4,34 +4,36 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from tfs_cli.cli.common import OVERRIDES, PRESET, store_file
+from tfs_cli.cli.common import Overrides, Preset, store_file
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
-from tfs_cli.workspace import Workspace
+from tfs_cli.vocabulary import OURS, REFERENCES, SETTINGS, WRENCH, ZERO
+from tfs_cli.workspace import MODEL, STORE, Workspace
 
 train_app = typer.Typer(no_args_is_help=True, help="Train models: the tactile world model and the policies.")
 
 
-DATA = Path("data")
+WORKSPACE = Workspace()
 
 
 def _default_store() -> Path:
     """data/store.h5 over every dataset folder under data/ (the working-folder convention),
     rebuilt when the set of datasets changed."""
-
     import h5py
 
+    from tfs_cli.data.manifest import MANIFEST
     from tfs_cli.data.store import build_store
 
-    folders = sorted(p for p in DATA.glob("*") if (p / "dataset.json").exists())
+    folders = sorted(p for p in WORKSPACE.data.glob("*") if (p / MANIFEST).exists())
     if not folders:
         raise TfsError("no datasets under data/: record some with `tfs collect --task TASK`, or pass --data")
-    store = DATA / "store.h5"
+    store = WORKSPACE.store
     if store.exists():
         with h5py.File(store, "r") as f:
             if sorted(json.loads(f.attrs.get("sources", "[]"))) == [str(p) for p in folders]:
@@ -56,7 +58,7 @@ def _store(data: list[Path] | None, out: Path) -> Path:
             raise TfsError("give one training store (.h5) or dataset folders, not several stores")
         if not folder.is_dir():
             raise TfsError(f"{folder} is neither a training store (.h5) nor a dataset folder")
-    store = out / "store.h5"
+    store = out / STORE
     if not store.exists():
         Console().print(f"building the training store {store} from {len(data)} datasets")
         build_store(data, store)
@@ -84,14 +86,15 @@ def _init_distributed(device: str) -> str:
 
 @train_app.command("wm", help="Train TacForceWM on windows from a training store (or dataset folders).")
 def train_wm(
-    data: list[Path] = typer.Option(None, "--data", help="A training store (.h5) or dataset folders (default: "
-                                    "data/store.h5 over every dataset under data/)."),
-    condition: str = typer.Option("wrench", "--condition", help="wrench, state, rgb or none."),
-    out: Path = typer.Option(Path("runs/wm/default"), "--out", help="Run folder."),
-    resume: bool = typer.Option(False, "--resume", help="Continue the run in --out from its last checkpoint."),
-    device: str = typer.Option("auto", "--device", help="auto, cpu, cuda or mps."),
-    preset: str = PRESET,
-    overrides: list[str] = OVERRIDES,
+    data: Annotated[list[Path], typer.Option("--data", help="A training store (.h5) or dataset folders (default: "
+                                             "data/store.h5 over every dataset under data/).")] = None,
+    condition: Annotated[str, typer.Option("--condition", help="wrench, state, rgb or none.")] = "wrench",
+    out: Annotated[Path, typer.Option("--out", help="Run folder.")] = WORKSPACE.wm_run(WRENCH),
+    resume: Annotated[bool, typer.Option("--resume",
+                                         help="Continue the run in --out from its last checkpoint.")] = False,
+    device: Annotated[str, typer.Option("--device", help="auto, cpu, cuda or mps.")] = "auto",
+    preset: Preset = "cpu",
+    overrides: Overrides = None,
 ) -> None:
     from tfs_cli.train.wm import train_wm as run_training
     from tfs_cli.vocabulary import WM_CONDITIONS
@@ -100,7 +103,7 @@ def train_wm(
         raise TfsError(f"unknown --condition {condition!r}: use one of {', '.join(WM_CONDITIONS)}")
     cfg = load_preset(preset, overrides or [])
     device = _init_distributed(device)
-    if (out / "model.safetensors").exists() and not resume:
+    if (out / MODEL).exists() and not resume:
         raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
     store = _store(data, out)
     steps = cfg["train_wm"]["steps"]
@@ -123,26 +126,28 @@ def train_wm(
 @train_app.command("policy", help="Train a policy (TacForeSight, an ablation or a baseline), or fit a reference "
                    "(mean, replay), for one task setting.")
 def train_policy(
-    method: str = typer.Option("tacforesight", "--method", help="tacforesight, an ablation, a baseline (dp, ...) or "
-                               "a reference (mean, replay: fitted without gradient steps; zero needs no training)."),
-    task: str = typer.Option(None, "--task", help="Task setting; perturbation settings add their nominal demos "
-                             "(default: the --out folder's name when it is a setting, else every episode)."),
-    data: list[Path] = typer.Option(None, "--data", help="A training store (.h5) or dataset folders (default: "
-                                    "data/store.h5 over every dataset under data/)."),
-    wm: Path = typer.Option(None, "--wm", help="World-model run (default: runs/wm/default; runs/wm/none for "
-                            "no_force_condition)."),
-    out: Path = typer.Option(None, "--out", help="Run folder (default: runs/policy/METHOD/TASK)."),
-    vision_weights: str = typer.Option(None, "--vision-weights", help="DINOv2-small weights file (dinov2_small "
-                                       "presets; else $TFS_DINOV2_WEIGHTS)."),
-    resume: bool = typer.Option(False, "--resume", help="Continue the run in --out from its last checkpoint."),
-    device: str = typer.Option("auto", "--device", help="auto, cpu, cuda or mps."),
-    preset: str = PRESET,
-    overrides: list[str] = OVERRIDES,
+    method: Annotated[str, typer.Option("--method", help="tacforesight, an ablation, a baseline (dp, ...) or "
+                                        "a reference (mean, replay: fitted without gradient steps; zero needs no "
+                                        "training).")] = OURS,
+    task: Annotated[str, typer.Option("--task", help="Task setting; perturbation settings add their nominal demos "
+                                      "(default: the --out folder's name when it is a setting, else every "
+                                      "episode).")] = None,
+    data: Annotated[list[Path], typer.Option("--data", help="A training store (.h5) or dataset folders (default: "
+                                             "data/store.h5 over every dataset under data/).")] = None,
+    wm: Annotated[Path, typer.Option("--wm", help="World-model run (default: runs/wm/default; runs/wm/none for "
+                                     "no_force_condition).")] = None,
+    out: Annotated[Path, typer.Option("--out", help="Run folder (default: runs/policy/METHOD/TASK).")] = None,
+    vision_weights: Annotated[str, typer.Option("--vision-weights", help="DINOv2-small weights file (dinov2_small "
+                                                "presets; else $TFS_DINOV2_WEIGHTS).")] = None,
+    resume: Annotated[bool, typer.Option("--resume",
+                                         help="Continue the run in --out from its last checkpoint.")] = False,
+    device: Annotated[str, typer.Option("--device", help="auto, cpu, cuda or mps.")] = "auto",
+    preset: Preset = "cpu",
+    overrides: Overrides = None,
 ) -> None:
     from tfs_cli.methods.registry import get_method
     from tfs_cli.train.policy import train_policy as run_training
     from tfs_cli.train.policy import training_tasks
-    from tfs_cli.vocabulary import REFERENCES, SETTINGS, ZERO
 
     if method == ZERO:
         Console(soft_wrap=True).print("zero needs no training: `tfs bench --methods zero` runs it without a run folder")
@@ -151,16 +156,16 @@ def train_policy(
     cfg = load_preset(preset, overrides or [])
     if task is not None and task not in SETTINGS:
         raise TfsError(f"unknown --task {task!r}: use one of {', '.join(SETTINGS)}")
-    out = out or Path("runs/policy") / method / (task or "all")
+    out = out or WORKSPACE.policy_run(method, task or "all")
     task = task or (out.name if out.name in SETTINGS else None)
-    if (out / "model.safetensors").exists() and not resume:
+    if (out / MODEL).exists() and not resume:
         raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
     if spec is None:
         _fit_reference(method, _store(data, out), out, training_tasks(task) if task else None)
         return
     device = _init_distributed(device)
     store = _store(data, out)
-    wm_folder = wm or (Workspace().wm_run(spec.wm_condition) if spec.wm_condition else None)
+    wm_folder = wm or (WORKSPACE.wm_run(spec.wm_condition) if spec.wm_condition else None)
     steps = cfg["train_policy"]["steps"]
     columns = (TextColumn(f"[bold]{method}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("loss {task.fields[loss]:.4f} · val action error {task.fields[val]}"), TimeElapsedColumn(),
