@@ -20,7 +20,7 @@ def start_episode(sim_cfg: dict, name: str, seed: int):
     """A task setting's episode at frame 0: (task, cell, loop)."""
     from tfs_cli.sim.cell import Cell
     from tfs_cli.sim.loop import EpisodeLoop
-    from tfs_cli.sim.tasks.registry import make_task
+    from tfs_cli.sim.registry import make_task
     from tfs_cli.sim.tasks.spec import load_task_spec
 
     task = make_task(load_task_spec(name), seed)

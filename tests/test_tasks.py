@@ -7,7 +7,7 @@ from tests.helpers import start_episode
 from tfs_cli.sim.cell import Cell
 from tfs_cli.sim.episode import Recorder
 from tfs_cli.sim.loop import EpisodeLoop
-from tfs_cli.sim.tasks.registry import make_task
+from tfs_cli.sim.registry import make_task
 from tfs_cli.sim.tasks.spec import load_task_spec, sample, task_names
 
 SETTINGS = ("wiping", "swiping", "adjustment", "locking", "insertion", "wiping_p", "swiping_p", "adjustment_p")
@@ -54,7 +54,7 @@ def test_expert_episode_completes(episodes, name):
 def test_wiping_keeps_force_in_band_and_contacts_the_vase(sim_cfg):
     """The expert regulates force; the tactile field sees the held tool the whole time."""
     task, cell, loop = start_episode(sim_cfg, "wiping", 2)
-    from tfs_cli.sim.tasks.registry import make_expert
+    from tfs_cli.sim.registry import make_expert
 
     expert, forces, grip = make_expert(task, 30), [], []
     while not expert.done:

@@ -26,6 +26,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import h5py  # noqa: E402
 
 from tfs_cli.cli.app import main  # noqa: E402
+from tfs_cli.vocabulary import WRENCH  # noqa: E402
+from tfs_cli.workspace import METRICS, TRIALS, Workspace  # noqa: E402
 
 WALL_CLOCK = {"wall_seconds", "latency_ms", "replan_latency_ms", "tfs_version", "checkpoint", "time_s", "wall_s",
               "elapsed_s", "seconds"}
@@ -63,20 +65,20 @@ def lines(path: Path) -> list[dict]:
 
 
 def fingerprint(work: Path) -> dict:
-    data, store, runs = work / "data" / "swiping", work / "store.h5", work / "runs"
+    data, store, runs = work / "data" / "swiping", work / "store.h5", Workspace(runs=work / "runs")
     tfs("collect", "--task", "swiping", "--episodes", "3", "--preset", "test", "--workers", "1", "--out", str(data))
     tfs("convert", str(data), "--to", "store", "--out", str(store), "--valid-ratio", "0.34")
-    tfs("train", "wm", "--data", str(store), "--out", str(runs / "wm" / "default"), "--preset", "test", *STEPS)
+    tfs("train", "wm", "--data", str(store), "--out", str(runs.wm_run(WRENCH)), "--preset", "test", *STEPS)
     for method in ("dp", "tacforesight"):
         tfs("train", "policy", "--method", method, "--task", "swiping", "--data", str(store), "--wm",
-            str(runs / "wm" / "default"), "--out", str(runs / "policy" / method / "swiping"), "--preset", "test",
+            str(runs.wm_run(WRENCH)), "--out", str(runs.policy_run(method, "swiping")), "--preset", "test",
             *STEPS)
-    tfs("bench", "--methods", "expert,dp,tacforesight", "--tasks", "swiping", "--trials", "2", "--runs", str(runs),
+    tfs("bench", "--methods", "expert,dp,tacforesight", "--tasks", "swiping", "--trials", "2", "--runs", str(runs.runs),
         "--out", str(work / "results"), "--workers", "1", "--preset", "test")
     return {"store": store_digest(store),
-            "wm_metrics": lines(runs / "wm" / "default" / "metrics.jsonl"),
-            "policy_metrics": {m: lines(runs / "policy" / m / "swiping" / "metrics.jsonl") for m in ("dp", "tacforesight")},
-            "trials": sorted(lines(work / "results" / "trials.jsonl"), key=lambda r: (r["method"], r["trial"]))}
+            "wm_metrics": lines(runs.wm_run(WRENCH) / METRICS),
+            "policy_metrics": {m: lines(runs.policy_run(m, "swiping") / METRICS) for m in ("dp", "tacforesight")},
+            "trials": sorted(lines(work / "results" / TRIALS), key=lambda r: (r["method"], r["trial"]))}
 
 
 def differences(reference: dict, now: dict, prefix: str = "") -> list[str]:

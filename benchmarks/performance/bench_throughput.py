@@ -25,12 +25,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from tfs_cli.bench.plan import SETTINGS, BenchPlan  # noqa: E402
+from tfs_cli.bench.plan import BenchPlan  # noqa: E402
 from tfs_cli.bench.run import run_bench  # noqa: E402
 from tfs_cli.config import load_preset  # noqa: E402
 from tfs_cli.sim.tasks.spec import load_task_spec  # noqa: E402
 from tfs_cli.trials import read_records  # noqa: E402
-from tfs_cli.workspace import TRIALS  # noqa: E402
+from tfs_cli.vocabulary import SETTINGS  # noqa: E402
+from tfs_cli.workspace import MODEL, TRIALS, Workspace  # noqa: E402
 
 TABLE_I = 960
 
@@ -70,8 +71,9 @@ def measure(mode: str, settings: list[str], trials: int, workers: int, preset: s
         if mode in ("zero", "zero_rgb"):                 # stand-in checkpoints for the check
             runs = Path(tmp) / "runs"
             for setting in settings:
-                (runs / "policy" / mode / setting).mkdir(parents=True)
-                (runs / "policy" / mode / setting / "model.safetensors").write_bytes(b"zero")
+                folder = Workspace(runs=runs).policy_run(mode, setting)
+                folder.mkdir(parents=True)
+                (folder / MODEL).write_bytes(b"zero")
         plan = BenchPlan(cells=[(mode, s) for s in settings], specs={s: load_task_spec(s) for s in settings},
                          preset_name=preset, preset=config, out=Path(tmp) / "r", runs=runs, trials=trials,
                          batch=batch or config["bench"]["batch"], workers=workers, loader=load)
@@ -99,7 +101,7 @@ def main() -> None:
     parser.add_argument("--json", type=Path)
     args = parser.parse_args()
     settings = args.tasks.split(",")
-    modes, runs = args.modes.split(","), Path("runs")
+    modes, runs = args.modes.split(","), Workspace().runs
     if args.policy:
         runs = args.policy.parents[2]
         modes.append(args.policy.parent.name)

@@ -25,8 +25,8 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from tfs_cli.bench.plan import policy_folder
 from tfs_cli.vocabulary import SETTINGS, TABLE_I_METHODS
+from tfs_cli.workspace import MODEL, PLAN, TRIALS, Workspace
 
 
 def stand_in_runs(runs: Path, staged: Path) -> dict[str, str]:
@@ -34,22 +34,22 @@ def stand_in_runs(runs: Path, staged: Path) -> dict[str, str]:
     {"method/setting": "own" | "stand-in: <the setting it was trained on>"}."""
     origin = {}
     for method in TABLE_I_METHODS:
-        trained = [s for s in SETTINGS if (policy_folder(runs, method, s) / "model.safetensors").is_file()]
+        trained = [s for s in SETTINGS if (Workspace(runs=runs).policy_run(method, s) / MODEL).is_file()]
         if not trained:
             sys.exit(f"error: no checkpoint of {method} under {runs}/policy: train at least one setting "
                      f"(tfs train policy --method {method} --task wiping)")
         for setting in SETTINGS:
             source = setting if setting in trained else trained[0]
-            link = policy_folder(staged, method, setting)
+            link = Workspace(runs=staged).policy_run(method, setting)
             link.parent.mkdir(parents=True, exist_ok=True)
-            link.symlink_to(policy_folder(runs, method, source).resolve())
+            link.symlink_to(Workspace(runs=runs).policy_run(method, source).resolve())
             origin[f"{method}/{setting}"] = "own" if source == setting else f"stand-in: {source}"
     return origin
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=Path, default=Path("runs"))
+    parser.add_argument("--runs", type=Path, default=Workspace().runs)
     parser.add_argument("--out", type=Path, default=Path("out/table1"))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--trials", type=int, default=20)
@@ -67,8 +67,8 @@ def main() -> None:
     subprocess.run(command, check=True, env=os.environ | {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")})
     wall = time.perf_counter() - start
 
-    records = [json.loads(line) for line in (bench / "trials.jsonl").read_text().splitlines() if line.strip()]
-    cost = json.loads((bench / "bench.json").read_text())["cost"]
+    records = [json.loads(line) for line in (bench / TRIALS).read_text().splitlines() if line.strip()]
+    cost = json.loads((bench / PLAN).read_text())["cost"]
     per_method: dict[str, dict[str, float]] = defaultdict(lambda: defaultdict(float))
     for cell, parts in cost.items():
         method = cell.split("/")[0]
@@ -78,7 +78,7 @@ def main() -> None:
         per_method[record["method"]]["frames"] += record["episode_frames"]
     real = [r for r in records if origin[f"{r['method']}/{r['setting']}"] == "own"]
     (args.out / "results").mkdir()
-    (args.out / "results" / "trials.jsonl").write_text("".join(json.dumps(r) + "\n" for r in real))
+    (args.out / "results" / TRIALS).write_text("".join(json.dumps(r) + "\n" for r in real))
 
     print(f"\n{len(records)} trials in {wall / 60:.1f} min ({len(records) / wall:.2f} trials/s) on "
           f"{args.workers} workers; {len(real)} trials of {sum(v == 'own' for v in origin.values())} real cells")

@@ -15,7 +15,7 @@ import numpy as np
 
 from tfs_cli.sim.actions import action_from_command
 from tfs_cli.sim.loop import Frame
-from tfs_cli.sim.tasks.registry import make_expert
+from tfs_cli.sim.registry import make_expert
 
 
 class ExpertPolicy:

@@ -14,13 +14,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tfs_cli.bench.plan import BenchPlan, Job, policy_folder
+from tfs_cli.bench.plan import BenchPlan, Job
 from tfs_cli.bench.records import Outcome, cost_of
 from tfs_cli.bench.user import UserPolicy, make_user_policy
 from tfs_cli.errors import TfsError, file_error
 from tfs_cli.trials import make_record
 from tfs_cli.vocabulary import EXPERT, REFERENCES
-from tfs_cli.workspace import VIDEOS
+from tfs_cli.workspace import VIDEOS, Workspace
 
 Emit = Callable[[dict, dict], None]        # (record, cost) of one trial
 
@@ -87,7 +87,7 @@ def _policy(ctx: Context, job: Job):
             _worker["policy"] = make_user_policy(ctx.policies[job.method], job.setting, ctx.preset)
         else:
             loader = ctx.loader or load_method
-            _worker["policy"] = loader(job.method, policy_folder(ctx.runs, *key), ctx.device, ctx.frame_hz)
+            _worker["policy"] = loader(job.method, Workspace(runs=ctx.runs).policy_run(*key), ctx.device, ctx.frame_hz)
         _worker["key"] = key
         if "torch" in sys.modules:
             sys.modules["torch"].set_num_threads(ctx.threads)

@@ -19,6 +19,7 @@ from tfs_cli.bench.user import UserPolicy
 from tfs_cli.checkpoints import checkpoint_hash
 from tfs_cli.errors import TfsError
 from tfs_cli.vocabulary import ABLATION_SETTINGS, NO_CHECKPOINT, OURS
+from tfs_cli.workspace import MODEL, Workspace
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,7 @@ class BenchPlan:
     preset_name: str
     preset: dict
     out: Path
-    runs: Path = Path("runs")
+    runs: Path = Workspace().runs
     trials: int = 20
     seed_base: int = 100000
     batch: int = 10
@@ -85,14 +86,10 @@ def plan_cells(methods: list[str], ablations: list[str], settings: list[str]) ->
     return cells
 
 
-def policy_folder(runs: Path, method: str, setting: str) -> Path:
-    return runs / "policy" / method / setting
-
-
 def train_command(plan: BenchPlan, method: str, setting: str) -> str:
     preset = "" if plan.preset_name == "cpu" else f" --preset {plan.preset_name}"
     return (f"tfs train policy --method {method} --task {setting} "
-            f"--out {policy_folder(plan.runs, method, setting)}{preset}")
+            f"--out {Workspace(runs=plan.runs).policy_run(method, setting)}{preset}")
 
 
 def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
@@ -102,10 +99,10 @@ def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
     missing, hashes = [], {}
     seeds = [trial_seed(plan.seed_base, k) for k in range(plan.trials)]
     for method, setting in plan.cells:
-        folder = policy_folder(plan.runs, method, setting)
+        folder = Workspace(runs=plan.runs).policy_run(method, setting)
         if method in NO_CHECKPOINT or method in plan.policies:
             hashes[f"{method}/{setting}"] = None
-        elif not (folder / "model.safetensors").is_file():
+        elif not (folder / MODEL).is_file():
             missing.append(train_command(plan, method, setting))
         else:
             check_disjoint(folder, seeds, plan.seed_base)

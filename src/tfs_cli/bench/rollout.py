@@ -31,8 +31,8 @@ from tfs_cli.data.episode import Episode
 from tfs_cli.sim.actions import command_from_action
 from tfs_cli.sim.cell import Cell
 from tfs_cli.sim.loop import EpisodeLoop, Frame, Recording, SimulationUnstable
+from tfs_cli.sim.registry import make_task
 from tfs_cli.sim.sensors.camera import Camera
-from tfs_cli.sim.tasks.registry import make_task
 
 
 class CameraPool:

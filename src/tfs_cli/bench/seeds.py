@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from tfs_cli.errors import TfsError
+from tfs_cli.workspace import CONFIG
 
 
 def trial_seed(seed_base: int, trial: int) -> int:
@@ -23,7 +24,7 @@ def trial_seed(seed_base: int, trial: int) -> int:
 
 def run_meta(folder: Path) -> dict:
     """The `meta` block of a policy run's config.yaml (store, tasks, statistics); {} without one."""
-    path = folder / "config.yaml"
+    path = folder / CONFIG
     config = (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
     return config.get("meta") or {}
 

@@ -13,6 +13,11 @@ Preset = Annotated[str, typer.Option("--preset", help="Preset name (test, cpu, p
 Overrides = Annotated[list[str], typer.Option("--set", help="Override a preset key, e.g. --set sim.camera.width=128 "
                                               "(repeatable).")]
 Seed = Annotated[int, typer.Option("--seed", help="Random seed; the same seed gives bit-identical arrays.")]
+# the training commands'
+TrainingData = Annotated[list[Path], typer.Option("--data", help="A training store (.h5) or dataset folders (default: "
+                                                  "data/store.h5 over every dataset under data/).")]
+Resume = Annotated[bool, typer.Option("--resume", help="Continue the run in --out from its last checkpoint.")]
+Device = Annotated[str, typer.Option("--device", help="auto, cpu, cuda or mps.")]
 
 
 def store_file(path: Path) -> Path:

@@ -52,7 +52,7 @@ def render(
         pos, rot = cell.tcp_pose()
         loop.hold(settle_frames, pos, rot, 0.085)
     else:
-        from tfs_cli.sim.tasks.registry import make_task
+        from tfs_cli.sim.registry import make_task
         from tfs_cli.sim.tasks.spec import load_task_spec
 
         scene = make_task(load_task_spec(task), seed)

@@ -10,7 +10,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from tfs_cli.cli.common import Overrides, Preset, store_file
+from tfs_cli.cli.common import Device, Overrides, Preset, Resume, TrainingData, store_file
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
 from tfs_cli.vocabulary import OURS, REFERENCES, SETTINGS, WRENCH, ZERO
@@ -86,13 +86,11 @@ def _init_distributed(device: str) -> str:
 
 @train_app.command("wm", help="Train TacForceWM on windows from a training store (or dataset folders).")
 def train_wm(
-    data: Annotated[list[Path], typer.Option("--data", help="A training store (.h5) or dataset folders (default: "
-                                             "data/store.h5 over every dataset under data/).")] = None,
+    data: TrainingData = None,
     condition: Annotated[str, typer.Option("--condition", help="wrench, state, rgb or none.")] = "wrench",
     out: Annotated[Path, typer.Option("--out", help="Run folder.")] = WORKSPACE.wm_run(WRENCH),
-    resume: Annotated[bool, typer.Option("--resume",
-                                         help="Continue the run in --out from its last checkpoint.")] = False,
-    device: Annotated[str, typer.Option("--device", help="auto, cpu, cuda or mps.")] = "auto",
+    resume: Resume = False,
+    device: Device = "auto",
     preset: Preset = "cpu",
     overrides: Overrides = None,
 ) -> None:
@@ -132,16 +130,14 @@ def train_policy(
     task: Annotated[str, typer.Option("--task", help="Task setting; perturbation settings add their nominal demos "
                                       "(default: the --out folder's name when it is a setting, else every "
                                       "episode).")] = None,
-    data: Annotated[list[Path], typer.Option("--data", help="A training store (.h5) or dataset folders (default: "
-                                             "data/store.h5 over every dataset under data/).")] = None,
+    data: TrainingData = None,
     wm: Annotated[Path, typer.Option("--wm", help="World-model run (default: runs/wm/default; runs/wm/none for "
                                      "no_force_condition).")] = None,
     out: Annotated[Path, typer.Option("--out", help="Run folder (default: runs/policy/METHOD/TASK).")] = None,
     vision_weights: Annotated[str, typer.Option("--vision-weights", help="DINOv2-small weights file (dinov2_small "
                                                 "presets; else $TFS_DINOV2_WEIGHTS).")] = None,
-    resume: Annotated[bool, typer.Option("--resume",
-                                         help="Continue the run in --out from its last checkpoint.")] = False,
-    device: Annotated[str, typer.Option("--device", help="auto, cpu, cuda or mps.")] = "auto",
+    resume: Resume = False,
+    device: Device = "auto",
     preset: Preset = "cpu",
     overrides: Overrides = None,
 ) -> None:

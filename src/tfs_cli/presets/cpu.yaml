@@ -34,7 +34,7 @@ sim:
 render:
   width: 640               # px, third-person view of `tfs sim render`
   height: 480
-wm:                        # TacForceWM (models/wm.py); sizes here, the paper's in paper.yaml
+wm:                        # TacForceWM (nets/wm.py); sizes here, the paper's in paper.yaml
   dim: 128                 # latent width D
   horizon: 8               # H, frames in a chunk
   offset: 8                # Δ, frames ahead the chunk is forecast (267 ms at 30 Hz)
@@ -62,7 +62,7 @@ train_wm:
   val_every: 250
   val_batches: 8
   seed: 0
-policy:                    # the policies (models/policy.py and the baselines); the paper's sizes in paper.yaml
+policy:                    # the policies (methods/tacforesight and the baselines); the paper's sizes in paper.yaml
   vision:
     name: small_cnn        # small_cnn (trained), resnet18 (trained, GroupNorm) or dinov2_small (frozen, cached)
     dim: 64                # feature width of small_cnn
@@ -101,22 +101,22 @@ bench:                     # `tfs bench` (bench/); docs/benchmark.md
   batch: 10                # trials of one setting stepped in lockstep per job (policy calls shared)
   device: cpu              # torch device the policies run on (cpu, cuda, mps)
 baselines:                 # the five baselines (docs/methods.md); their encoders and heads use policy.* sizes
-  dp:                      # Diffusion Policy and DP+Tactile+Force (models/dp.py); FoAR uses the same head
+  dp:                      # Diffusion Policy and DP+Tactile+Force (methods/dp, methods/dp_tf); FoAR uses the same head
     train_steps: 100       # DDPM noise levels in training (squared-cosine betas)
     prediction: sample     # what the network predicts: sample (the clean chunk) or epsilon (the noise, Diffusion Policy's
                            # default, whose encoders collapsed at this budget: docs/results.md#the-baselines-diffusion-target)
     inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
-    tactile_channels: 8    # dp_tf tactile encoder: channels of the first CNN stage (doubling per level)
+    tactile_channels: 8    # dp_tf's (and parallel_fusion's) tactile encoder: channels of the first CNN stage (doubling per level)
     tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
     tactile_layers: 1      # its Transformer layers over both fingers' tokens
-    force_dilations: [1, 2, 4, 8]   # dp_tf wrench encoder: causal-conv dilations, in 120 Hz samples
-  foar:                    # FoAR (models/foar.py, policies/foar.py); wrench history H = wm.horizon frames
+    force_dilations: [1, 2, 4, 8]   # dp_tf's (and parallel_fusion's) wrench encoder: causal-conv dilations, in 120 Hz samples
+  foar:                    # FoAR (methods/foar/model.py, methods/foar/runtime.py); wrench history H = wm.horizon frames
     future_frames: 8       # F, frames after t whose wrench gives the label "contact ahead" (267 ms at 30 Hz)
     force_threshold: 1.0   # N, |F| above which a wrench sample is contact (free-space demos stay under 0.7)
     torque_threshold: 0.2  # N·m, |τ| above which a wrench sample is contact (free-space demos under 0.08)
     bce_weight: 0.1        # weight of the contact BCE added to the diffusion loss
     shift: 0.003           # m, move of the position delta along the motion when contact is predicted, not felt
-  kinedex:                 # KineDex (models/kinedex.py, policies/kinedex.py): DP head + contact-force head + force loop
+  kinedex:                 # KineDex (methods/kinedex/model.py, methods/kinedex/runtime.py): DP head + contact-force head + force loop
     train_steps: 100       # DDPM noise levels in training (squared-cosine betas)
     prediction: epsilon    # epsilon or sample, as baselines.dp.prediction
     inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
@@ -127,7 +127,7 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
     force_gain: 0.3        # g, fraction of the force gap closed per 30 Hz step: offset += g·(F̂ − F)/K
     force_limit: 0.01      # m, clamp of the offset along the tool axis (≈ 6 N at K, the wiping force)
     stiffness: 600.0       # N/m, K: must equal sim.controller.stiffness_pos
-  rdp:                     # Reactive Diffusion Policy (models/rdp.py, policies/rdp.py): tokenizer + latent DP
+  rdp:                     # Reactive Diffusion Policy (methods/rdp/model.py, methods/rdp/runtime.py): tokenizer + latent DP
     train_steps: 100       # DDPM noise levels of the latent diffusion (squared-cosine betas)
     prediction: epsilon    # epsilon or sample, as baselines.dp.prediction
     inference_steps: 10    # DDIM denoising steps per latent at run time, eta 0
@@ -139,7 +139,7 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
     decoder_hidden: 64     # GRU width of the decoder
     kl_weight: 1.0e-4      # weight of the mean per-element KL to N(0, I) beside the L1 reconstruction
     latent_weight: 1.0     # weight of the latent-diffusion epsilon MSE in the joint loss
-pipeline:                  # `tfs pipeline` (pipeline.py): what the whole chain collects, trains and benchmarks
+pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chain collects, trains and benchmarks
   episodes: 50             # demos per task setting (perturbation settings: recovery demos)
   primitives: 100          # press / twist / slide episodes for the world model
   valid_ratio: 0.1         # episodes held out for validation in the training store

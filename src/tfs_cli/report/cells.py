@@ -12,7 +12,7 @@ PAPER_TRIALS = 20        # the paper's trials per cell: cells with fewer are fla
 
 
 @dataclass
-class Cell:
+class TableCell:
     """One table cell; `mean` None means no data. lo/hi: 95% interval, or mean ∓ std when interval is 'std'."""
 
     mean: float | None = None
@@ -45,7 +45,7 @@ class Column:
 class Row:
     key: str
     label: str
-    cells: dict[str, Cell]
+    cells: dict[str, TableCell]
     rule_above: bool = False
     ranked: bool = True           # takes part in bold-best
 
@@ -60,31 +60,31 @@ class Table:
     row_header: str = "Method"
 
 
-def outcome_cell(values: np.ndarray, flag_few: bool = True) -> Cell:
+def outcome_cell(values: np.ndarray, flag_few: bool = True) -> TableCell:
     """Mean with a 95% interval: Wilson for 0/1 outcomes, percentile bootstrap otherwise."""
     if values.size == 0:
-        return Cell()
+        return TableCell()
     mean = float(values.mean())
     if stats.is_binary(values):
         (lo, hi), kind = stats.wilson(int(values.sum()), values.size), "wilson"
     else:
         (lo, hi), kind = stats.bootstrap(values), "bootstrap"
-    return Cell(mean, lo, hi, int(values.size), kind, few=flag_few and values.size < PAPER_TRIALS)
+    return TableCell(mean, lo, hi, int(values.size), kind, few=flag_few and values.size < PAPER_TRIALS)
 
 
-def average_cell(groups: list[np.ndarray]) -> Cell:
+def average_cell(groups: list[np.ndarray]) -> TableCell:
     """Mean of the column means; empty unless every column has trials.
 
     Interval: Wilson on the pooled trials when every column holds 0/1 outcomes and the same number
     of trials (then the mean of means is the pooled rate), else a stratified bootstrap."""
     if not groups or any(g.size == 0 for g in groups):
-        return Cell()
+        return TableCell()
     pooled = np.concatenate(groups)
     mean = float(np.mean([g.mean() for g in groups]))
     if len({g.size for g in groups}) == 1 and stats.is_binary(pooled):
-        return Cell(mean, *stats.wilson(int(pooled.sum()), pooled.size), int(pooled.size), "wilson")
+        return TableCell(mean, *stats.wilson(int(pooled.sum()), pooled.size), int(pooled.size), "wilson")
     draws = np.mean([stats.bootstrap_means(g, seed=stats.SEED + i) for i, g in enumerate(groups)], axis=0)
-    return Cell(mean, *stats.percentile_interval(draws), int(pooled.size), "bootstrap")
+    return TableCell(mean, *stats.percentile_interval(draws), int(pooled.size), "bootstrap")
 
 
 def mark_best(table: Table) -> None:
@@ -102,15 +102,15 @@ def mark_best(table: Table) -> None:
                 row.cells[column.key].bold = True
 
 
-def spread_cell(values: np.ndarray) -> Cell:
+def spread_cell(values: np.ndarray) -> TableCell:
     """Mean ± sample std (over training seeds); no spread for one value."""
     if values.size == 0:
-        return Cell()
+        return TableCell()
     mean = float(values.mean())
     if values.size == 1:
-        return Cell(mean, n=1)
+        return TableCell(mean, n=1)
     std = float(values.std(ddof=1))
-    return Cell(mean, mean - std, mean + std, int(values.size), "std")
+    return TableCell(mean, mean - std, mean + std, int(values.size), "std")
 
 
 def note_few(table: Table) -> None:

@@ -8,7 +8,7 @@ import html
 import io
 from dataclasses import dataclass
 
-from tfs_cli.report.cells import Cell, Column, Table
+from tfs_cli.report.cells import Column, Table, TableCell
 
 FORMATS = ("markdown", "latex", "csv", "html")
 NO_DATA = "–"
@@ -40,7 +40,7 @@ def _p(p: float) -> str:
     return "p<0.001" if p < 0.001 else f"p={p:.3f}"
 
 
-def cell_text(cell: Cell, column: Column) -> CellText:
+def cell_text(cell: TableCell, column: Column) -> CellText:
     """Format one cell in the column's units (percent cells: mean to 0.1, interval bounds to 1)."""
     paper = "" if cell.paper is None else _paper(cell.paper, column)
     if cell.mean is None:
@@ -71,7 +71,7 @@ def markdown(tables: list[Table], preamble: list[str]) -> str:
                  "|:--|" + "--:|" * len(table.columns)]
         for row in table.rows:
             label = row.label if row.ranked else f"*{row.label}*"
-            cells = [_plain(cell_text(row.cells.get(c.key, Cell()), c)) for c in table.columns]
+            cells = [_plain(cell_text(row.cells.get(c.key, TableCell()), c)) for c in table.columns]
             lines.append("| " + " | ".join([label] + cells) + " |")
         lines += [""] + [f"- {note}" for note in table.notes]
         out.append("\n".join(lines))
@@ -130,7 +130,7 @@ def latex(tables: list[Table], preamble: list[str]) -> str:
             if row.rule_above:
                 lines.append(r"\midrule")
             label = tex(row.label) if row.ranked else rf"\textit{{{tex(row.label)}}}"
-            lines.append(" & ".join([label] + [_tex_cell(cell_text(row.cells.get(c.key, Cell()), c))
+            lines.append(" & ".join([label] + [_tex_cell(cell_text(row.cells.get(c.key, TableCell()), c))
                                                for c in table.columns]) + r" \\")
         lines += [r"\bottomrule", r"\end{tabular}"]
         if table.notes:
@@ -153,7 +153,7 @@ def csv_text(tables: list[Table]) -> str:
     for table in tables:
         for row in table.rows:
             for c in table.columns:
-                cell = row.cells.get(c.key, Cell())
+                cell = row.cells.get(c.key, TableCell())
                 writer.writerow([table.key, row.key, c.key, _csv_value(cell.mean, c.scale), _csv_value(cell.lo, c.scale),
                                  _csv_value(cell.hi, c.scale), cell.n, cell.interval, c.unit,
                                  _csv_value(cell.paper, c.scale), _csv_value(cell.p)])
@@ -205,7 +205,7 @@ def html_page(tables: list[Table], preamble: list[str], figures: dict[str, bytes
     for table in tables:
         rows = []
         for row in table.rows:
-            cells = "".join(f"<td>{_html_cell(cell_text(row.cells.get(c.key, Cell()), c))}</td>"
+            cells = "".join(f"<td>{_html_cell(cell_text(row.cells.get(c.key, TableCell()), c))}</td>"
                             for c in table.columns)
             label = html.escape(row.label) if row.ranked else f"<i>{html.escape(row.label)}</i>"
             opening = '<tr class="rule">' if row.rule_above else "<tr>"

@@ -9,10 +9,10 @@ import numpy as np
 from tfs_cli.report import paper, stats
 from tfs_cli.report.cells import (
     PAPER_TRIALS,
-    Cell,
     Column,
     Row,
     Table,
+    TableCell,
     average_cell,
     mark_best,
     note_few,
@@ -57,7 +57,7 @@ def unranked_rows(trials: list[Trial], settings) -> list[str]:
     return [m for m in UNRANKED if m in present]
 
 
-def _row(method: str, cells: dict[str, Cell], previous: list[Row]) -> Row:
+def _row(method: str, cells: dict[str, TableCell], previous: list[Row]) -> Row:
     """A table row; an expert or reference row is not ranked, and the first of them has the rule above."""
     unranked = method in UNRANKED
     return Row(method, TITLES.get(method, method), cells, rule_above=unranked and all(r.ranked for r in previous),
@@ -224,7 +224,7 @@ def table_rates(trials: list[Trial], with_paper: bool = False) -> Table | None:
         p50, p99 = (_latency_mean(ts, "replan_latency_ms", k) for k in ("p50", "p99"))
         values = {"step_ms": step, "control_hz": _hz(step), "replan_p50": p50, "replan_p99": p99,
                   "replan_hz": _hz(p50)}
-        cells = {k: Cell(v, n=len(ts)) if v is not None else Cell() for k, v in values.items()}
+        cells = {k: TableCell(v, n=len(ts)) if v is not None else TableCell() for k, v in values.items()}
         if with_paper:
             cells["replan_hz"].paper = paper.INFERENCE_HZ.get(method)
         rows.append(Row(method, TITLES.get(method, method), cells))
@@ -253,10 +253,10 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
             theirs = {t.seed: t for t in grouped.get((row.key, column.key), [])}
             seeds = sorted(ours.keys() & theirs.keys())
             if not seeds:
-                cells[column.key] = Cell()
+                cells[column.key] = TableCell()
                 continue
             d = _values([ours[s] for s in seeds], metric) - _values([theirs[s] for s in seeds], metric)
-            cells[column.key] = Cell(float(d.mean()), n=len(seeds), p=stats.sign_flip_p(d),
+            cells[column.key] = TableCell(float(d.mean()), n=len(seeds), p=stats.sign_flip_p(d),
                                      few=len(seeds) < PAPER_TRIALS)
         rows.append(Row(row.key, row.label, cells, rule_above=row.rule_above, ranked=row.ranked))
     name = base.title.split(" — ")[0]

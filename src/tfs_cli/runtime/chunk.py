@@ -5,7 +5,7 @@ actions every n steps, and returning the next action of the current chunk. A chu
 `action_frame` "chunk" holds targets relative to the TCP measured at its re-planning frame; each is
 returned relative to the TCP measured now, the convention the controller and the bench take.
 
-    policy = load_policy(Path("runs/policy/tacforesight/wiping"))      # tfs_cli.methods.load
+    policy = load_policy(Path("runs/policy/tacforesight/wiping"))       # tfs_cli.methods.load
     policy.reset(seeds=[0])
     action = policy.act({"rgb": rgb[None], "tactile": tactile[None], "wrench": wrench[None], "state": state[None]})
 """

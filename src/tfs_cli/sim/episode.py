@@ -9,8 +9,8 @@ from tfs_cli.data.episode import ACTION_ABS_NAMES, ACTION_NAMES, SCHEMA_VERSION,
 from tfs_cli.sim.actions import action_from_command
 from tfs_cli.sim.cell import Cell
 from tfs_cli.sim.loop import STATE_NAMES, EpisodeLoop, Recording, SimulationUnstable
+from tfs_cli.sim.registry import make_expert, make_task
 from tfs_cli.sim.sensors.camera import Camera
-from tfs_cli.sim.tasks.registry import make_expert, make_task
 
 
 class Recorder:

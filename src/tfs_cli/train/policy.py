@@ -103,10 +103,6 @@ def episode_stats(store: TrainingStore, episodes: np.ndarray, policy_cfg: dict) 
     return stats
 
 
-def build_model(preset: dict, method: str, meta: dict):
-    return get_method(method).build(preset, meta)
-
-
 def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: list[str] | None = None,
                  wm_folder: Path | None = None, resume: bool = False, on_step=None, device: str = "auto",
                  vision_weights: str | None = None) -> tuple[dict, torch.nn.Module]:
@@ -119,7 +115,7 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     train_episodes, valid_episodes = episode_split(store, tasks)
     meta["stats"] = episode_stats(store, train_episodes, preset["policy"])
     meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes)}
-    model = build_model(preset, method, meta)
+    model = get_method(method).build(preset, meta)
     try:
         train_windows = PolicySampler(store, train_episodes, model.spec, cfg["seed"] + 7919 * rank)
         valid_windows = PolicySampler(store, valid_episodes, model.spec, cfg["seed"] + 1)
