@@ -102,7 +102,7 @@ class StreamingWM:
     @torch.inference_mode()
     def observe(self, tactile: torch.Tensor, wrench: torch.Tensor) -> torch.Tensor:
         """Take in the newest frames — tactile (B, 2, 35, 20, 3) mm, wrench (B, 4, 6) the four
-        120 Hz samples up to each frame's observation (`policies.inputs.causal_wrench`) — and return
+        120 Hz samples up to each frame's observation (`tfs_cli.inputs.causal_wrench`) — and return
         their latents z_t (B, D)."""
         h = self.model.horizon
         z = self.model.tokenizer(tactile)
