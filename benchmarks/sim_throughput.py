@@ -73,15 +73,19 @@ def run_free(sim_cfg: dict) -> dict:
 
 def _timed(rig: probe.Rig, work) -> dict:
     loop = rig.loop
-    parts = {"tactile": Timed(loop.tactile, "sample"), "wrench": Timed(loop.ft, "sample")}
+    ft = loop.ft
+    # the loop takes a frame's in-between wrench samples noise-free and adds their noise at once
+    wrench = ([Timed(ft, "true_wrench"), Timed(ft, "add_noise")] if hasattr(ft, "add_noise")
+              else [Timed(ft, "sample")])                     # (code before that change)
+    parts = {"tactile": [Timed(loop.tactile, "sample")], "wrench": wrench}
     if loop.camera is not None:
-        parts["rendering"] = Timed(loop.camera, "render")
+        parts["rendering"] = [Timed(loop.camera, "render")]
     start_frames = len(rig.frames)
     start = time.perf_counter()
     work()
     wall = time.perf_counter() - start
     frames = len(rig.frames) - start_frames
-    split = {name: part.total for name, part in parts.items()}
+    split = {name: sum(part.total for part in group) for name, group in parts.items()}
     split["physics+control"] = wall - sum(split.values())
     split.setdefault("rendering", 0.0)
     return {"frames": frames, "seconds": wall, "fps": frames / wall,

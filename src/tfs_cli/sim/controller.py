@@ -51,15 +51,30 @@ class ImpedanceController:
         self.home = np.asarray(cfg["home"], dtype=float)
         self.update_every = physics_hz // cfg["model_update_hz"]
         self.substeps = physics_hz // frame_hz
+        # the rotation error enters the gain as sin(θ)·axis = ½·vee(R − Rᵀ): the ½ is folded into
+        # the stiffness of the rotation columns (a power of two, so the torques are unchanged)
+        self._gain_stiffness = self.stiffness * np.r_[1.0, 1.0, 1.0, 0.5, 0.5, 0.5]
         nv = cell.model.nv
         self._jac = np.zeros((6, nv))
+        self._jac_pos, self._jac_rot = self._jac[:3], self._jac[3:]
+        self._two_zeta = 2.0 * self.damping_ratio
         self._minv_jt = np.zeros((6, nv))
+        self._frac = np.arange(1, self.substeps + 1) / self.substeps
         self._path_pos = np.zeros((self.substeps, 3))
         self._path_rot = np.zeros((self.substeps, 3, 3))
+        self._path_key: tuple[bytes, bytes] | None = None    # (start, end) rotations of _path_rot
+        self._rows = [(self._path_pos[k], self._path_rot[k]) for k in range(self.substeps)]
         self._step = 0
         self._gain = np.zeros((7, 20))     # τ per unit of [pose error (6), q̇ (7), q (7)]
         self._offset = np.zeros(7)
         self._feedback = np.zeros(20)
+        self._x_pos, self._x_rot = self._feedback[:3], self._feedback[3:6]
+        self._x_qvel, self._x_qpos = self._feedback[6:13], self._feedback[13:]
+        self._rot = np.zeros((3, 3))       # target · currentᵀ at this step
+        self._rot_t = self._rot.T
+        self._skew = np.zeros(9)           # R − Rᵀ, flattened
+        self._skew_m = self._skew.reshape(3, 3)
+        self._tau = np.zeros(7)
         # views into MjData (valid across mj_resetData): no lookups on the per-step path
         d = cell.data
         self._qvel = d.qvel[_as_slice(cell.arm_dof)]
@@ -68,6 +83,7 @@ class ImpedanceController:
         self._ctrl = d.ctrl[_as_slice(cell.arm_act)]
         self._tcp_pos = d.site_xpos[cell.tcp_site]
         self._tcp_mat = d.site_xmat[cell.tcp_site]
+        self._tcp_mat_t = self._tcp_mat.reshape(3, 3).T
         self.target_pos, self.target_rot = cell.tcp_pose()
         self._path_pos[:] = self.target_pos
         self._path_rot[:] = self.target_rot
@@ -77,51 +93,58 @@ class ImpedanceController:
         self.target_pos, self.target_rot = self.cell.tcp_pose()
         self._path_pos[:] = self.target_pos
         self._path_rot[:] = self.target_rot
+        self._path_key = None
         self._step = 0
 
     def set_target(self, pos: np.ndarray, rot: np.ndarray) -> None:
         """New TCP target (m, rotation matrix) reached at the end of the coming frame."""
         start_pos, start_rot = self.target_pos, self.target_rot
-        frac = np.arange(1, self.substeps + 1) / self.substeps
-        self._path_pos[:] = start_pos + frac[:, None] * (pos - start_pos)
-        self._path_rot[:] = interpolate_rotation(start_rot, rot, frac)
-        self.target_pos, self.target_rot = np.asarray(pos, float).copy(), np.asarray(rot, float).copy()
+        self._path_pos[:] = start_pos + self._frac[:, None] * (pos - start_pos)
+        end_rot = np.asarray(rot, float).copy()
+        # a held rotation gives the same geodesic frame after frame: computed once
+        key = (start_rot.tobytes(), end_rot.tobytes())
+        if key != self._path_key:
+            self._path_rot[:] = interpolate_rotation(start_rot, rot, self._frac)
+            self._path_key = key
+        self.target_pos, self.target_rot = np.asarray(pos, float).copy(), end_rot
         self._step = 0
 
     def _refresh_model(self) -> None:
         m, d, dof = self.cell.model, self.cell.data, self.cell.arm_dof
-        mujoco.mj_jacSite(m, d, self._jac[:3], self._jac[3:], self.cell.tcp_site)
+        mujoco.mj_jacSite(m, d, self._jac_pos, self._jac_rot, self.cell.tcp_site)
         mujoco.mj_solveM(m, d, self._minv_jt, self._jac)                         # (M⁻¹ Jᵀ)ᵀ, (6, nv)
         jac = self._jac[:, dof]
         minv_jt = self._minv_jt[:, dof].T                                         # (7, 6)
         lam = _inverse_apparent_mass(self._jac @ self._minv_jt.T)                 # (6, 6)
-        damping = 2.0 * self.damping_ratio * np.sqrt(self.stiffness * np.clip(np.diag(lam), 1e-6, None))
-        null = np.eye(7) - jac.T @ (minv_jt @ lam).T                              # (7, 7)
+        damping = self._two_zeta * np.sqrt(self.stiffness * np.maximum(lam.diagonal(), 1e-6))
+        null = _EYE7 - jac.T @ (minv_jt @ lam).T                                  # (7, 7)
         # τ = G · [e; q̇; q] + g0, with the joints' modelled damping compensated
-        self._gain[:, :6] = jac.T * self.stiffness
+        self._gain[:, :6] = jac.T * self._gain_stiffness
         self._gain[:, 6:13] = -(jac.T * damping) @ jac - self.null_d * null + np.diag(m.dof_damping[dof])
         self._gain[:, 13:] = -self.null_k * null
         self._offset = self.null_k * null @ self.home
 
     def apply(self) -> None:
         """Write the joint torques for the current physics step into `data.ctrl`."""
-        if self._step % self.update_every == 0:
+        step = self._step
+        if step % self.update_every == 0:
             self._refresh_model()
-        k = self._step if self._step < self.substeps else self.substeps - 1
-        x = self._feedback
-        np.subtract(self._path_pos[k], self._tcp_pos, out=x[:3])
-        rot = (self._path_rot[k] @ self._tcp_mat.reshape(3, 3).T).ravel()
-        np.subtract(rot[_VEE_PLUS], rot[_VEE_MINUS], out=x[3:6])
-        x[3:6] *= 0.5                                # sin(θ)·axis: the small-angle rotation error
-        x[6:13] = self._qvel
-        x[13:] = self._qpos
-        np.add(self._gain @ x, self._offset, out=self._ctrl)
-        self._ctrl += self._bias
-        self._step += 1
+        path_pos, path_rot = self._rows[step if step < self.substeps else -1]
+        np.subtract(path_pos, self._tcp_pos, out=self._x_pos)
+        np.matmul(path_rot, self._tcp_mat_t, out=self._rot)
+        np.subtract(self._rot, self._rot_t, out=self._skew_m)
+        self._skew.take(_VEE, out=self._x_rot)       # 2 sin(θ)·axis: the small-angle rotation error
+        np.copyto(self._x_qvel, self._qvel)
+        np.copyto(self._x_qpos, self._qpos)
+        np.matmul(self._gain, self._feedback, out=self._tau)
+        np.add(self._tau, self._offset, out=self._ctrl)
+        np.add(self._ctrl, self._bias, out=self._ctrl)
+        self._step = step + 1
 
 
-_VEE_PLUS = np.array([7, 2, 3])      # r[2,1], r[0,2], r[1,0] of a flattened 3x3
-_VEE_MINUS = np.array([5, 6, 1])     # r[1,2], r[2,0], r[0,1]
+_EYE7 = np.eye(7)
+_EYE7.flags.writeable = False
+_VEE = np.array([7, 2, 3])           # (R − Rᵀ)[2,1], [0,2], [1,0] of a flattened 3x3
 
 
 def _inverse_apparent_mass(inv_lam: np.ndarray) -> np.ndarray:

@@ -85,6 +85,13 @@ class EpisodeLoop:
         self.tactile = TactileSensors(cell, sim_cfg["tactile"], rates["frame_hz"], self.rng)
         self.frame_index = 0
         self._pending: Frame | None = None
+        per_frame = self.steps_per_frame // self.steps_per_wrench
+        # after which physics steps of a frame a wrench sample is taken (row 0 comes from observe)
+        self._sample_row = [step // self.steps_per_wrench if step and step % self.steps_per_wrench == 0 else 0
+                            for step in range(self.steps_per_frame)]
+        self._truth = np.empty((per_frame, 6))            # noise-free samples 1..n−1 of a frame
+        self._wrench_offsets = np.arange(per_frame) * (self.steps_per_wrench * cell.model.opt.timestep)
+        self._warnings = [(kind, cell.data.warning[kind]) for kind in UNSTABLE]   # views, valid across resets
 
     def reset(self, home: np.ndarray | None = None, width: float = 0.085) -> None:
         """Arm to `home` (default: the preset's), gripper open to `width` m, sensors cleared."""
@@ -134,19 +141,22 @@ class EpisodeLoop:
         if width is not None:
             d.ctrl[self.cell.gripper_act] = width
         self.controller.set_target(target_pos, target_rot)
-        per_frame = self.steps_per_frame // self.steps_per_wrench
-        wrench = np.empty((per_frame, 6), dtype=np.float32)
-        wrench[0] = frame.wrench[0]
-        apply, step_physics, sample = self.controller.apply, mujoco.mj_step, self.ft.sample
-        for step in range(self.steps_per_frame):
+        truth = self._truth
+        apply, step_physics, measure = self.controller.apply, mujoco.mj_step, self.ft.true_wrench
+        for row in self._sample_row:
             apply()
             step_physics(m, d)                 # evaluates the dynamics at t_k + step·dt, then integrates
-            if step and step % self.steps_per_wrench == 0:
-                wrench[step // self.steps_per_wrench] = sample()
+            if row:
+                measure(truth[row])
+        # the noise of samples 1..n−1 is drawn after the frame's steps, in sample order: nothing
+        # else draws from the generator in between, so the numbers are those of one draw per sample
+        wrench = np.empty((len(truth), 6), dtype=np.float32)
+        wrench[0] = frame.wrench[0]
+        wrench[1:] = self.ft.add_noise(truth[1:])
         frame.wrench = wrench
-        frame.wrench_time = frame.time + np.arange(per_frame) * (self.steps_per_wrench * m.opt.timestep)
-        for kind in UNSTABLE:
-            if d.warning[kind].number:
+        frame.wrench_time = frame.time + self._wrench_offsets
+        for kind, warning in self._warnings:
+            if warning.number:
                 raise SimulationUnstable(f"{kind.name} in the frame at t = {frame.time:.3f} s")
         self._pending = None
         self.frame_index += 1

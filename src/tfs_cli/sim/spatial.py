@@ -9,11 +9,13 @@ import numpy as np
 SMALL_ANGLE = 1e-6      # rad, below which the exponential and log maps use their series
 
 
+_NEXT = np.array([1, 2, 0])
+_PREV = np.array([2, 0, 1])
+
+
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product over the last axis of (..., 3) arrays."""
-    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
-    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], -1)
+    """Cross product over the last axis of (..., 3) arrays: (ay bz − az by, az bx − ax bz, ax by − ay bx)."""
+    return a[..., _NEXT] * b[..., _PREV] - a[..., _PREV] * b[..., _NEXT]
 
 
 def mat_to_quat(rot: np.ndarray) -> list[float]:
@@ -24,9 +26,16 @@ def mat_to_quat(rot: np.ndarray) -> list[float]:
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
-    zero = np.zeros_like(v[..., 0])
+    """(..., 3) → (..., 3, 3) cross-product matrices."""
+    out = np.zeros(v.shape[:-1] + (3, 3), dtype=v.dtype)
     x, y, z = v[..., 0], v[..., 1], v[..., 2]
-    return np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
+    np.negative(z, out=out[..., 0, 1])
+    out[..., 0, 2] = y
+    out[..., 1, 0] = z
+    np.negative(x, out=out[..., 1, 2])
+    np.negative(y, out=out[..., 2, 0])
+    out[..., 2, 1] = x
+    return out
 
 
 def rotation_matrix(vec: np.ndarray) -> np.ndarray:

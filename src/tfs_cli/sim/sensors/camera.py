@@ -9,12 +9,19 @@ episode. Set MUJOCO_GL=egl before mujoco is imported for headless use.
 
 from __future__ import annotations
 
+import os
+
 import mujoco
 import numpy as np
 
 from tfs_cli.sim.cell import Cell
 
 SMALL_IMAGE = 160    # px; images up to this size use coarse tessellation of capsules and spheres
+
+# llvmpipe rasterises in the calling thread: for 96 x 96 images its worker threads cost more in
+# hand-offs than they save (−10% per frame on 2 cores, the image unchanged; 640 x 480 views +8%).
+# Read when the first GL context of the process is made; a value set by the user is kept.
+os.environ.setdefault("LP_NUM_THREADS", "0")
 
 
 class Camera:

@@ -90,11 +90,14 @@ class TactileSensors:
             raise ValueError("the two tactile sensors must be adjacent in sensordata")
         # depth of both plates: channel 0 of each (3, 700) block, as one strided view
         self._depth_view = cell.data.sensordata[start[0]: start[0] + 6 * ROWS * COLS].reshape(2, 3, ROWS * COLS)[:, 0]
+        self._no_contact = np.zeros((2, ROWS, COLS, 3))        # the field without contact (read-only)
+        self._no_contact.flags.writeable = False
         self.reset()
 
     def reset(self) -> None:
         self.state = np.zeros((2, ROWS, COLS, 3))
-        self.pipeline = deque([np.zeros((2, ROWS, COLS, 3))] * self.cfg["latency_frames"])
+        # float32 fields on their way out (each its own array: the noise is added in place)
+        self.pipeline = deque(np.zeros((2, ROWS, COLS, 3), np.float32) for _ in range(self.cfg["latency_frames"]))
 
     def _pad_geometry(self) -> tuple[np.ndarray, np.ndarray]:
         """Pad-frame rotation in each finger body (2, 3, 3) and taxel (x, y) in mm (2, 700, 2)."""
@@ -149,12 +152,13 @@ class TactileSensors:
         return np.einsum("fji,fj->fi", rots, force), np.einsum("fji,fj->fi", rots, moment)
 
     def instantaneous(self) -> np.ndarray:
-        """The field (2, 35, 20, 3) mm implied by the current contact state, before gel dynamics."""
+        """The field (2, 35, 20, 3) mm implied by the current contact state, before gel dynamics
+        (without contact a shared read-only array of zeros)."""
         cfg = self.cfg
         depth = 1000.0 * self._depth_view.reshape(2, ROWS * COLS)           # mm, channel 0 of each plate
-        field = np.zeros((2, ROWS, COLS, 3))
         if not depth.any():
-            return field
+            return self._no_contact
+        field = np.zeros((2, ROWS, COLS, 3))
         loads, moments = self._pad_loads()
         normal = np.maximum(loads[:, 2], 0.0)                               # N pressing into each gel
         total = depth.sum(1, keepdims=True)
@@ -180,25 +184,38 @@ class TactileSensors:
         xy = self.taxel_xy_m                                                 # (2, 700, 2) m
         c = np.einsum("fk,fkj->fj", w, xy)                                   # pressure centres (2, 2)
         r = xy - c[:, None]
-        polar = np.einsum("fk,fk->f", w, (r * r).sum(2))
+        polar = np.einsum("fk,fk->f", w, _norm2(r))
         m_c = m_z - (c[:, 0] * f_t[:, 1] - c[:, 1] * f_t[:, 0])              # moments about c
         spin = np.where(polar > 1e-12, m_c / np.where(polar > 1e-12, polar, 1.0), 0.0)
-        t = w[..., None] * (f_t[:, None] + spin[:, None, None] * r[..., ::-1] * self._perp)
+        # t = w (F_t + spin · (ẑ × r)), evaluated in place
+        t = np.multiply(spin[:, None, None], r[..., ::-1])
+        t *= self._perp
+        np.add(f_t[:, None], t, out=t)
+        np.multiply(w[..., None], t, out=t)
         limit = (self.cfg["friction"] * f_n)[:, None] * w
-        mag = np.sqrt((t * t).sum(2))
+        mag = np.sqrt(_norm2(t))
         slipping = mag > limit
         t[slipping] *= (limit[slipping] / mag[slipping])[:, None]
         return t
 
     def sample(self) -> np.ndarray:
         """Advance one frame: gel response, latency, noise. Returns (2, 35, 20, 3) float32 mm."""
-        self.state += self.alpha * (self.instantaneous() - self.state)
-        self.pipeline.append(self.state.copy())
+        field = self.instantaneous()
+        if field is self._no_contact:       # s + α(0 − s) ≡ s − α·s, bit for bit
+            self.state -= self.alpha * self.state
+        else:
+            self.state += self.alpha * (field - self.state)
+        self.pipeline.append(self.state.astype(np.float32))
         out = self.pipeline.popleft()
-        out = out.astype(np.float32)
         if self.cfg["noise"] > 0:
             out += np.float32(self.cfg["noise"]) * self.rng.standard_normal(out.shape, dtype=np.float32)
         return out
+
+
+def _norm2(v: np.ndarray) -> np.ndarray:
+    """Squared length over a last axis of 2, v₀² + v₁² (what .sum(-1) gives, at a third of its cost)."""
+    x, y = v[..., 0], v[..., 1]
+    return x * x + y * y
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

@@ -38,22 +38,28 @@ class WristFT:
         self._site_pos = d.site_xpos[cell.ft_site]
         self._site_mat = d.site_xmat[cell.ft_site].reshape(3, 3)
         self._ref = d.subtree_com[m.body_rootid[cell.ft_body]]
-        self._out = np.empty(6)
+        self._ext = np.empty(6)
 
-    def true_wrench(self) -> np.ndarray:
-        """Noise-free external wrench (6,) in the site frame: force N, torque N·m about the site."""
+    def true_wrench(self, out: np.ndarray | None = None) -> np.ndarray:
+        """Noise-free external wrench (6,) in the site frame: force N, torque N·m about the site
+        (written into `out`, a float64 (6,) array, where given)."""
         mujoco.mj_rnePostConstraint(self.cell.model, self.cell.data)
-        ext = self._cfrc_ext.sum(0)                         # com-based (torque, force)
+        ext = self._cfrc_ext.sum(0, out=self._ext)          # com-based (torque, force)
         force = ext[3:]
         torque = ext[:3] - cross(self._site_pos - self._ref, force)
-        out = self._out
+        out = np.empty(6) if out is None else out
         np.matmul(force, self._site_mat, out=out[:3])       # Rᵀ f
         np.matmul(torque, self._site_mat, out=out[3:])
-        return out.copy()
+        return out
 
     def sample(self) -> np.ndarray:
         """One noisy sample (6,) float32."""
-        return (self.true_wrench() + self.rng.normal(0.0, 1.0, 6) * self.noise).astype(np.float32)
+        return self.add_noise(self.true_wrench())
+
+    def add_noise(self, wrench: np.ndarray) -> np.ndarray:
+        """Noisy float32 samples from noise-free ones (..., 6), drawn in order: the same numbers
+        as one `sample()` per row."""
+        return (wrench + self.rng.standard_normal(wrench.shape) * self.noise).astype(np.float32)
 
 
 def _descends(m: mujoco.MjModel, body: int, ancestor: int) -> bool:
