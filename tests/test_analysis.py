@@ -64,15 +64,16 @@ def test_tactile_resultant_ignores_the_steady_grip_and_sees_shear():
 def test_episode_latents_match_the_stored_ones(demos):
     from tfs_cli.checkpoints import load_wm
     from tfs_cli.data.store import TrainingStore
-    from tfs_cli.train.wm import latents_name
+    from tfs_cli.workspace import LATENTS
 
     store_path, wm = demos
     store = TrainingStore(store_path)
     index, start, length = 1, int(store.episodes["start"][1]), int(store.episodes["length"][1])
     z, ahead = episode_latents(load_wm(wm), store.episode("obs/tactile", index), store.episode("obs/wrench", index))
-    stored = store.file[f"features/wm/{latents_name(wm)}"]
+    stored = h5py.File(wm / LATENTS, "r")
     np.testing.assert_allclose(z, stored["z"][start: start + length], atol=1e-5)
     np.testing.assert_allclose(ahead, stored["zhat"][start: start + length, -1], atol=5e-3 * (1 + np.abs(ahead).max()))
+    stored.close()
     store.close()
 
 

@@ -15,6 +15,7 @@ from tfs_cli.nets.fusion import ChannelGate, TactileInteraction
 from tfs_cli.sim.actions import absolute_targets, relative_actions, tcp_pose
 from tfs_cli.train.policy import train_policy
 from tfs_cli.train.sampler import PolicySampler
+from tfs_cli.workspace import LATENTS
 
 
 def test_cross_attention_reads_the_forecast_and_self_mode_ignores_it():
@@ -74,6 +75,7 @@ def test_runtime_inputs_equal_training_windows_and_batching_is_exact(demos, tmp_
     train_policy(store, preset(train_policy={"steps": 5, "val_every": 5}), "tacforesight", out, ["swiping"], wm)
     policy = load_policy(out)
     data = TrainingStore(store)
+    data.attach(policy.spec.latents, wm / LATENTS)             # the world model's latents, beside it
     sampler = PolicySampler(data, np.arange(2), policy.spec, seed=0)
     episodes = [{k: data.episode(f"obs/{k}", e) for k in ("rgb", "tactile", "wrench", "state")} for e in range(2)]
     for episode in episodes:                         # what the run time has: the samples up to each frame

@@ -1,5 +1,6 @@
 """Training TacForceWM on real sim data: the loss falls, resume is bit-identical, eval reports."""
 
+import hashlib
 import json
 
 import numpy as np
@@ -78,18 +79,18 @@ def test_cli_train_and_eval(store, tmp_path, capsys):
     assert run(capsys, "train", "wm", "--data", str(store), "--condition", "smell", "--out", str(tmp_path / "x"))[0] == 2
 
 
-def test_latents_are_written_into_the_store(store, tmp_path):
+def test_latents_are_written_beside_the_model_and_the_store_is_untouched(store, tmp_path):
     import h5py
 
+    before = hashlib.sha256(store.read_bytes()).hexdigest()
     train_wm(store, preset(steps=10), "wrench", tmp_path / "latents")
-    with h5py.File(store) as f:
-        name = f"{tmp_path.name}-latents"                    # the run folder's parent and name
-        group = f[f"features/wm/{name}"]
+    assert hashlib.sha256(store.read_bytes()).hexdigest() == before
+    assert sorted(p.name for p in (tmp_path / "latents").glob("latents*")) == ["latents.h5"]   # no temporary left
+    with h5py.File(tmp_path / "latents" / "latents.h5") as group, h5py.File(store) as f:
         frames = f["frames/obs/tactile"].shape[0]
         horizon = load_preset("test")["wm"]["horizon"]
         assert group["z"].shape == (frames, 32) and group["zhat"].shape == (frames, horizon, 32)
-        assert group.attrs["checkpoint"].startswith("sha256:")
-        assert f"{name}.tmp" not in f["features/wm"]
+        assert group.attrs["checkpoint"].startswith("sha256:") and group.attrs["store"].startswith("sha256:")
         z, zhat = group["z"][()], group["zhat"][()].astype(np.float32)
         first_length = int(f["episodes/length"][0])
         tactile = f["frames/obs/tactile"][:first_length]

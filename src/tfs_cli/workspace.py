@@ -22,6 +22,7 @@ TRAIN_WEIGHTS = "train.safetensors"    # a policy's raw weights, for --resume
 STATE = "state.pt"                     # optimizer, scheduler and step, for --resume
 METRICS = "metrics.jsonl"              # one line per logged step
 EVAL = "eval.json"                     # `tfs eval wm --json`, as the pipeline writes it
+LATENTS = "latents.h5"                 # a world model's latents of every store frame, the policies' inputs
 WM = "wm"                              # a policy run's copy of the world model it reads
 STORE = "store.h5"                     # a training store built from dataset folders
 # a results folder (docs/interfaces.md#benchmark-records)

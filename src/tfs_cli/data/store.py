@@ -9,8 +9,9 @@ Layout (`store.h5`):
   episodes/<field>   one row per episode: start (first frame's row), length, seed, source
                      (index into the `sources` attribute), success, score, split (0 train, 1 valid)
   stats/<stream>/<s> per-channel count, mean, std, min, max, q01, q99 over the train split
-  features/          cached features of frozen models (world-model latents, vision features);
-                     later trainers add to it
+  features/          cached features of a frozen vision encoder (features/vision/<name>), added by
+                     the first policy that needs them; world-model latents are not in the store but
+                     in their run folder (`latents.h5`), attached when a policy trains
 Root attributes: schema_version (of the store's layout), episode_schema (the episodes' schema; one
 per store, absent from stores written before schema 2: read as 1), sources (JSON: dataset folders),
 tasks (JSON: each source's task setting), valid_ratio, split_seed.
@@ -21,6 +22,7 @@ killed one left beside the output.
 from __future__ import annotations
 
 import glob
+import hashlib
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -172,9 +174,38 @@ class TrainingStore:
             raise TfsError(f"{path} is not a tfs training store of schema {STORE_SCHEMA}")
         self.episodes = {k: self.file[f"episodes/{k}"][()] for k in self.file["episodes"]}
         self._memory: dict[str, np.ndarray] = {}
+        self._attached: dict[str, h5py.File] = {}
 
     def close(self) -> None:
+        for file in self._attached.values():
+            file.close()
         self.file.close()
+
+    @property
+    def fingerprint(self) -> str:
+        """sha256 of the episode table, the streams' shapes and the root attributes: names this store's
+        content in the files derived from it (world-model latents)."""
+        digest = hashlib.sha256()
+        for name in sorted(self.episodes):
+            digest.update(name.encode() + np.ascontiguousarray(self.episodes[name]).tobytes())
+        for key in self.streams:
+            digest.update(f"{key}{self.file[f'frames/{key}'].shape}".encode())
+        for name in sorted(self.file.attrs):
+            digest.update(f"{name}={self.file.attrs[name]}".encode())
+        return "sha256:" + digest.hexdigest()
+
+    def attach(self, prefix: str, path: Path) -> None:
+        """Read the datasets of the HDF5 file `path` as `prefix/<name>` (features kept outside the store)."""
+        self._attached[prefix] = h5py.File(path, "r")
+
+    def dataset(self, key: str) -> h5py.Dataset:
+        """The dataset at `key`, in the store or in an attached file."""
+        prefix, _, name = key.rpartition("/")
+        return self._attached[prefix][name] if prefix in self._attached else self.file[key]
+
+    def __contains__(self, key: str) -> bool:
+        prefix, _, name = key.rpartition("/")
+        return name in self._attached[prefix] if prefix in self._attached else key in self.file
 
     @property
     def streams(self) -> list[str]:

@@ -36,6 +36,11 @@ class ForceEncoder(nn.Module):
         self.blocks = nn.Sequential(*[CausalConvBlock(channels, d) for d in dilations])
         self.output = nn.Linear(channels, dim)
 
+    @classmethod
+    def from_section(cls, section: dict, dim: int) -> ForceEncoder:
+        """The baselines' wrench encoder (on normalised wrench) from a section's force_channels and force_dilations."""
+        return cls(dim, section["force_channels"], section["force_dilations"], scale=(1.0, 1.0))
+
     def forward(self, wrench: torch.Tensor, causal_windows: bool = False) -> torch.Tensor:
         """`causal_windows`: the stream is made of per-frame windows that END at each frame's own
         sample (the run-time layout) rather than start at it (the store's): read the last sample."""

@@ -13,18 +13,18 @@ from tfs_cli.nets.vision import make_vision_encoder
 
 class ObservationEncoder(nn.Module):
     """batch → (B, cond_dim): the vision encoder on the To RGB frames (or the cached features of a frozen
-    one), an MLP of the normalised K-state history and, with `tactile` = (channels, levels, layers), a
-    tactile tokenizer on the current frame, concatenated and mapped by an MLP. cfg: the preset's `policy`
+    one), an MLP of the normalised K-state history and, with `tactile` (a preset section with the tactile_*
+    sizes), a tactile tokenizer on the current frame, concatenated and mapped by an MLP. cfg: the preset's `policy`
     section."""
 
-    def __init__(self, cfg: dict, state_dim: int, tactile: tuple[int, int, int] | None = None, vision_key: str = "",
+    def __init__(self, cfg: dict, state_dim: int, tactile: dict | None = None, vision_key: str = "",
                  vision_dim: int = 0, vision_weights: str | None = None):
         super().__init__()
         width, self.frames, self.vision_key = cfg["width"], cfg["obs_steps"], vision_key
         self.vision = make_vision_encoder(cfg["vision"], vision_weights) if not vision_key else None
         image_dim = self.vision.out_dim if self.vision is not None else vision_dim
         self.state_mlp = mlp([cfg["state_history"] * state_dim, width, width])
-        self.tactile = TactileTokenizer(width, *tactile, cfg["heads"]) if tactile else None
+        self.tactile = TactileTokenizer.from_section(tactile, width, cfg["heads"]) if tactile else None
         fused = self.frames * image_dim + width * (2 if tactile else 1)
         self.encoder = mlp([fused, cfg["cond_dim"], cfg["cond_dim"]])
         self.spec_fields = {"state": cfg["state_history"], "rgb": self.frames if self.vision is not None else 0,

@@ -27,10 +27,13 @@ class ResidualBlock(nn.Module):
 class TactileTokenizer(nn.Module):
     """(..., 2, 35, 20, 3) mm → (..., dim). A shared residual CNN per finger with `levels` stride-2
     stages gives H' x W' patch tokens; spatial and finger-identity embeddings are added; a [CLS]
-    token is prepended to both fingers' tokens and a Transformer encoder mixes them."""
+    token is prepended to both fingers' tokens and a Transformer encoder of width `width` (default
+    `dim`) mixes them; its [CLS] output, normalised (and mapped to `dim` when the widths differ)."""
 
-    def __init__(self, dim: int, channels: int, levels: int, layers: int, heads: int, scale_mm: float = 1.0):
+    def __init__(self, dim: int, channels: int, levels: int, layers: int, heads: int, scale_mm: float = 1.0,
+                 width: int | None = None):
         super().__init__()
+        out_dim, dim = dim, width or dim
         self.scale = scale_mm
         blocks, width = [ResidualBlock(3, channels)], channels
         for _ in range(levels):
@@ -52,6 +55,13 @@ class TactileTokenizer(nn.Module):
                                            norm_first=True)
         self.encoder = nn.TransformerEncoder(layer, layers, enable_nested_tensor=False)
         self.norm = nn.LayerNorm(dim)
+        self.out = nn.Identity() if out_dim == dim else nn.Linear(dim, out_dim)
+
+    @classmethod
+    def from_section(cls, section: dict, dim: int, heads: int) -> TactileTokenizer:
+        """The baselines' tactile encoder from a preset section's tactile_channels, _levels, _layers and _width."""
+        return cls(dim, section["tactile_channels"], section["tactile_levels"], section["tactile_layers"], heads,
+                   width=section["tactile_width"])
 
     def forward(self, tactile: torch.Tensor) -> torch.Tensor:
         lead = tactile.shape[:-4]
@@ -61,5 +71,5 @@ class TactileTokenizer(nn.Module):
         tokens = tokens.reshape(-1, 2, self.tokens, tokens.shape[-1]) + self.finger.unsqueeze(0)
         tokens = tokens.flatten(1, 2)                                              # (N, 2·tokens, dim)
         tokens = torch.cat([self.cls.expand(len(tokens), -1, -1), tokens], dim=1)
-        z = self.norm(self.encoder(tokens)[:, 0])
+        z = self.out(self.norm(self.encoder(tokens)[:, 0]))
         return z.reshape(*lead, -1)

@@ -39,8 +39,8 @@ wm:                        # TacForceWM (nets/wm.py); sizes here, the paper's in
   horizon: 8               # H, frames in a chunk
   offset: 8                # Δ, frames ahead the chunk is forecast (267 ms at 30 Hz)
   tokenizer:
-    channels: 16           # first CNN stage; doubles at each stride-2 level
-    levels: 2              # 35 x 20 → 9 x 5 patch tokens per finger
+    channels: 8            # first CNN stage; doubles at each stride-2 level
+    levels: 3              # 35 x 20 → 5 x 3 patch tokens per finger (paper.yaml: 2 levels, 9 x 5)
     layers: 2
     heads: 4
   force:
@@ -107,9 +107,11 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
                            # default, whose encoders collapsed at this budget: docs/results.md#the-baselines-diffusion-target)
     inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
     tactile_channels: 8    # dp_tf's (and parallel_fusion's) tactile encoder: channels of the first CNN stage (doubling per level)
-    tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
+    tactile_levels: 3      # its stride-2 stages (35 x 20 → 5 x 3 patch tokens per finger)
     tactile_layers: 1      # its Transformer layers over both fingers' tokens
-    force_dilations: [1, 2, 4, 8]   # dp_tf's (and parallel_fusion's) wrench encoder: causal-conv dilations, in 120 Hz samples
+    tactile_width: 64      # its Transformer's width (the [CLS] output is mapped to policy.width)
+    force_channels: 32     # dp_tf's (and parallel_fusion's) wrench encoder: channels of its causal convolutions
+    force_dilations: [1, 2, 4, 8]   # its causal-conv dilations, in 120 Hz samples
   foar:                    # FoAR (methods/foar/model.py, methods/foar/runtime.py); wrench history H = wm.horizon frames
     future_frames: 8       # F, frames after t whose wrench gives the label "contact ahead" (267 ms at 30 Hz)
     force_threshold: 1.0   # N, |F| above which a wrench sample is contact (free-space demos stay under 0.7)
@@ -121,8 +123,9 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
     prediction: epsilon    # epsilon or sample, as baselines.dp.prediction
     inference_steps: 10    # DDIM denoising steps (network calls) per chunk at run time, eta 0
     tactile_channels: 8    # tactile encoder on the current frame: channels of the first CNN stage (doubling per level)
-    tactile_levels: 2      # its stride-2 stages (35 x 20 → 9 x 5 patch tokens per finger)
+    tactile_levels: 3      # its stride-2 stages (35 x 20 → 5 x 3 patch tokens per finger)
     tactile_layers: 1      # its Transformer layers over both fingers' tokens
+    tactile_width: 64      # its Transformer's width (the [CLS] output is mapped to policy.width)
     force_weight: 0.1      # weight of the force head's MSE (normalised F_z units) added to the epsilon MSE
     force_gain: 0.3        # g, fraction of the force gap closed per 30 Hz step: offset += g·(F̂ − F)/K
     force_limit: 0.01      # m, clamp of the offset along the tool axis (≈ 6 N at K, the wiping force)

@@ -1,6 +1,6 @@
 """The policy recipe, shared by TacForeSight, its ablations and the baselines: pick the task's
-episodes from the training store, make sure the frozen parts are cached in it (world-model
-latents, frozen vision features), train with EMA on the one loop, validate by sampling chunks
+episodes from the training store, make sure the frozen parts are cached (the world model's
+latents in its run folder, frozen vision features in the store), train with EMA on the one loop, validate by sampling chunks
 on held-out episodes."""
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def rank_zero_first(write):
 
 def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] | None, wm_folder: Path | None,
                  vision_weights: str | None, out: Path) -> dict:
-    """Cache the frozen parts in the store, copy the world model into the run folder (out/wm, so
+    """Cache the frozen parts (world-model latents, frozen vision features), copy the world model into the run folder (out/wm, so
     the run is self-contained) and collect what the model needs to be rebuilt."""
     spec = get_method(method)
     meta: dict = {"tasks": tasks, "store": str(store_path), "vision_weights": vision_weights}
@@ -59,8 +59,8 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
         if wm.condition != wanted:
             raise TfsError(f"{method} needs a world model trained with --condition {wanted}, {wm_folder} has "
                            f"{wm.condition}: pass another --wm")
-        latents = rank_zero_first(lambda: ensure_latents(store_path, wm_folder))
-        meta.update(latents=latents, latent_dim=int(wm.predictor.head.out_features), wm_horizon=wm.horizon,
+        latents, latents_file = rank_zero_first(lambda: ensure_latents(store_path, wm_folder))
+        meta.update(latents=latents, latents_file=str(latents_file), latent_dim=int(wm.predictor.head.out_features), wm_horizon=wm.horizon,
                     wm=str(wm_folder))
         if rank_and_world()[0] == 0:
             for name in (CONFIG, MODEL):
@@ -112,6 +112,8 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     rank, _ = rank_and_world()
     meta = prepare_meta(store_path, preset, method, tasks, wm_folder, vision_weights, out)
     store = TrainingStore(store_path)
+    if "latents_file" in meta:
+        store.attach(meta["latents"], Path(meta["latents_file"]))
     train_episodes, valid_episodes = episode_split(store, tasks)
     meta["stats"] = episode_stats(store, train_episodes, preset["policy"])
     meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes)}

@@ -37,9 +37,9 @@ class PolicySampler:
         if spec.future_wrench:
             keys["future_wrench"] = "frames/obs/wrench"
         for name, key in keys.items():
-            if key not in store.file:
+            if key not in store:
                 raise KeyError(key)
-            self.data[name] = gather_rows(store.file[key], rows)
+            self.data[name] = gather_rows(store.dataset(key), rows)
             if key == "frames/obs/wrench":
                 self.data[name] = causal_wrench(self.data[name], self.first)
 

@@ -1,5 +1,5 @@
 """The TacForceWM recipe: windows of H + Δ frames, the world-model loss, validation by the forecast
-metrics, and the latents it caches in the store for the policies."""
+metrics, and the latents it writes beside the model for the policies."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from tfs_cli.atomic import atomic_path, h5_writer
 from tfs_cli.checkpoints import Run, checkpoint_hash, load_wm
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.inputs import causal_wrench
@@ -15,6 +16,7 @@ from tfs_cli.metrics import forecast_metrics
 from tfs_cli.nets.wm import TacForceWM
 from tfs_cli.train.loop import pick_device, rank_and_world, train
 from tfs_cli.train.windows import WindowSampler
+from tfs_cli.workspace import LATENTS
 
 STREAMS = ["obs/tactile", "obs/wrench", "obs/state", "obs/rgb"]
 
@@ -54,77 +56,71 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     train(model, step_loss, validate, cfg, run, config, resume, dev, on_step)
     final = validate()
     store.close()
-    _, world = rank_and_world()
-    if world > 1:                          # every rank has closed the store before rank 0 writes to it
-        import torch.distributed as dist
-
-        dist.barrier()
     if condition in ("wrench", "none") and rank == 0:
-        write_latents(model.cpu(), store_path, latents_name(out), checkpoint_hash(out))
+        write_latents(model.cpu(), store_path, out / LATENTS, checkpoint_hash(out))
     return final, model
 
 
 @torch.no_grad()
-def write_latents(model: TacForceWM, store_path: Path, name: str, checkpoint: str = "", batch: int = 256) -> None:
-    """Store the world model's view of every frame t under features/wm/<name>: `z` (N, D) float32,
-    z_t; `zhat` (N, H, D) float16, the chunk forecast made at t (ẑ_{t−H+1+Δ .. t+Δ}) from what the
-    run time has at t: the causal wrench windows, and chunks that reach before an episode's first
-    frame repeating that frame — exactly what `StreamingWM` computes.
-    The group is written under a temporary name and renamed, so readers never see half of it;
-    `checkpoint` (the model file's hash) is kept as an attribute to detect stale latents."""
-    import h5py
-
+def write_latents(model: TacForceWM, store_path: Path, out: Path, checkpoint: str = "", batch: int = 256) -> None:
+    """Write the world model's view of every store frame t into the file `out` (the run folder's
+    `latents.h5`; the store itself is never written after conversion, so any number of training
+    processes can read it at once): `z` (N, D) float32, z_t; `zhat` (N, H, D) float16, the chunk
+    forecast made at t (ẑ_{t−H+1+Δ .. t+Δ}) from what the run time has at t: the causal wrench
+    windows, and chunks that reach before an episode's first frame repeating that frame — exactly
+    what `StreamingWM` computes. Attributes: `checkpoint` (the model file's hash) and `store` (the
+    store's fingerprint), to detect stale latents. Written to a temporary name and renamed."""
     model.eval()
     h = model.horizon
-    with h5py.File(store_path, "a") as f:
-        tactile, wrench = f["frames/obs/tactile"], f["frames/obs/wrench"]
-        n, dim = tactile.shape[0], model.predictor.head.out_features
-        z = np.zeros((n, dim), np.float32)
-        for start in range(0, n, batch):
-            z[start: start + batch] = model.tokenizer(torch.from_numpy(tactile[start: start + batch])).numpy()
-        zhat = np.zeros((n, h, dim), np.float16)
-        starts, lengths = f["episodes/start"][()], f["episodes/length"][()]
-        all_wrench = torch.from_numpy(causal_wrench(wrench[()], np.repeat(starts, lengths)))
-        for first, length in zip(starts, lengths, strict=True):
-            frames = np.arange(first, first + length)
-            for chunk in np.array_split(frames, max(1, len(frames) // batch + 1)):
-                if len(chunk) == 0:
-                    continue
-                rows = np.maximum(chunk[:, None] - np.arange(h - 1, -1, -1)[None, :], first)   # (B, H)
-                if model.condition == "wrench":
-                    condition = model.encoder(all_wrench[rows].reshape(len(chunk), -1, 6), causal_windows=True)
-                else:
-                    condition = model.constant.expand(len(chunk), h, -1)
-                zhat[chunk] = model.predictor(torch.from_numpy(z[rows]), condition).numpy()
-        group = f.require_group("features/wm")
-        temporary = f"{name}.tmp"
-        if temporary in group:
-            del group[temporary]
-        staging = group.create_group(temporary)
-        staging.create_dataset("z", data=z, chunks=True, compression="lzf")
-        staging.create_dataset("zhat", data=zhat, chunks=(min(n, 256), h, dim), compression="lzf")
-        staging.attrs.update({"offset": model.offset, "horizon": h, "condition": model.condition,
-                              "checkpoint": checkpoint})
-        if name in group:
-            del group[name]
-        group.move(temporary, name)
+    store = TrainingStore(store_path)
+    tactile, wrench = store.file["frames/obs/tactile"], store.file["frames/obs/wrench"]
+    n, dim = tactile.shape[0], model.predictor.head.out_features
+    z = np.zeros((n, dim), np.float32)
+    for start in range(0, n, batch):
+        z[start: start + batch] = model.tokenizer(torch.from_numpy(tactile[start: start + batch])).numpy()
+    zhat = np.zeros((n, h, dim), np.float16)
+    starts, lengths = store.episodes["start"], store.episodes["length"]
+    all_wrench = torch.from_numpy(causal_wrench(wrench[()], np.repeat(starts, lengths)))
+    fingerprint = store.fingerprint
+    store.close()
+    for first, length in zip(starts, lengths, strict=True):
+        frames = np.arange(first, first + length)
+        for chunk in np.array_split(frames, max(1, len(frames) // batch + 1)):
+            if len(chunk) == 0:
+                continue
+            rows = np.maximum(chunk[:, None] - np.arange(h - 1, -1, -1)[None, :], first)   # (B, H)
+            if model.condition == "wrench":
+                condition = model.encoder(all_wrench[rows].reshape(len(chunk), -1, 6), causal_windows=True)
+            else:
+                condition = model.constant.expand(len(chunk), h, -1)
+            zhat[chunk] = model.predictor(torch.from_numpy(z[rows]), condition).numpy()
+    with atomic_path(out) as tmp, h5_writer(tmp) as f:
+        f.create_dataset("z", data=z, chunks=True, compression="lzf")
+        f.create_dataset("zhat", data=zhat, chunks=(min(n, 256), h, dim), compression="lzf")
+        f.attrs.update({"offset": model.offset, "horizon": h, "condition": model.condition,
+                        "checkpoint": checkpoint, "store": fingerprint})
 
 
 def latents_name(folder: Path) -> str:
-    """The store group name of a run's latents: its folder and parent, e.g. `wm-default` for
-    runs/wm/default, so runs named alike in different folders do not overwrite each other."""
+    """The name of a run's latents in a policy's inputs (`features/wm/<name>/z`, `.../zhat`): its folder
+    and parent, e.g. `wm-default` for runs/wm/default, so runs named alike in different folders differ."""
     folder = folder.resolve()
     return f"{folder.parent.name}-{folder.name}"
 
 
-def ensure_latents(store_path: Path, wm_folder: Path) -> str:
-    """The store key of `wm_folder`'s latents, computing them first when absent or stale."""
+def ensure_latents(store_path: Path, wm_folder: Path) -> tuple[str, Path]:
+    """(input key, file) of `wm_folder`'s latents of the store, computing them first when absent or
+    stale (another checkpoint or another store)."""
     import h5py
 
-    name, digest = latents_name(wm_folder), checkpoint_hash(wm_folder)
-    with h5py.File(store_path, "r") as f:
-        group = f.get(f"features/wm/{name}")
-        fresh = group is not None and group.attrs.get("checkpoint") == digest
+    path, digest = wm_folder / LATENTS, checkpoint_hash(wm_folder)
+    fresh = False
+    if path.exists():
+        store = TrainingStore(store_path)
+        fingerprint = store.fingerprint
+        store.close()
+        with h5py.File(path, "r") as f:
+            fresh = f.attrs.get("checkpoint") == digest and f.attrs.get("store") == fingerprint
     if not fresh:
-        write_latents(load_wm(wm_folder), store_path, name, digest)
-    return f"features/wm/{name}"
+        write_latents(load_wm(wm_folder), store_path, path, digest)
+    return f"features/wm/{latents_name(wm_folder)}", path

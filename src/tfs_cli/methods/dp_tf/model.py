@@ -21,9 +21,8 @@ class TactileForceDP(DiffusionPolicy):
     def __init__(self, cfg: dict, dp: dict, stats: dict, wrench_frames: int, **vision):
         width = cfg["width"]
         super().__init__(cfg, dp, stats, extra=2 * width, **vision)
-        self.tactile = TactileTokenizer(width, dp["tactile_channels"], dp["tactile_levels"], dp["tactile_layers"],
-                                        cfg["heads"])
-        self.force = ForceEncoder(width, width, dp["force_dilations"], scale=(1.0, 1.0))
+        self.tactile = TactileTokenizer.from_section(dp, width, cfg["heads"])
+        self.force = ForceEncoder.from_section(dp, width)
         self.spec = replace(self.spec, tactile=1, wrench=wrench_frames)
 
     def features(self, batch: dict[str, torch.Tensor]) -> list[torch.Tensor]:

@@ -35,8 +35,7 @@ class KineDex(ChunkPolicy):
                  vision_weights: str | None = None):
         super().__init__(stats)
         horizon, cond = cfg["horizon"], cfg["cond_dim"]
-        tactile = (base["tactile_channels"], base["tactile_levels"], base["tactile_layers"])
-        self.observe = ObservationEncoder(cfg, len(stats["state_mean"]), tactile, vision_key, vision_dim, vision_weights)
+        self.observe = ObservationEncoder(cfg, len(stats["state_mean"]), base, vision_key, vision_dim, vision_weights)
         unet = cfg["unet"]
         self.net = ConditionalUnet1D(ACTION_DIM, cond, unet["down_dims"], unet["kernel"], unet["step_embed"])
         self.head = Diffusion.from_config(base, "kinedex")

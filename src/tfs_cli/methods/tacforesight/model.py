@@ -58,9 +58,8 @@ class TacForeSight(ChunkPolicy):
             self.gate = ChannelGate(image_dim, width, width, adaptive)
             fused = 2 * width
         else:
-            self.tactile = TactileTokenizer(width, encoders["tactile_channels"], encoders["tactile_levels"],
-                                            encoders["tactile_layers"], cfg["heads"])
-            self.force = ForceEncoder(width, width, encoders["force_dilations"], scale=(1.0, 1.0))
+            self.tactile = TactileTokenizer.from_section(encoders, width, cfg["heads"])
+            self.force = ForceEncoder.from_section(encoders, width)
             self.image = nn.Linear(image_dim, width)
             fused = 4 * width
         self.encoder = mlp([fused, cfg["cond_dim"], cfg["cond_dim"]])
