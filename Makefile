@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install test lint demo probe bench-sim bench-collect bench-experts bench-wm-conditions bench-table1 bench-references bench-behaviour \
+.PHONY: install test lint demo probe bench-sim bench-train bench-collect bench-experts bench-wm-conditions bench-table1 bench-references bench-behaviour \
         docs-figures clean
 
 install: $(BIN)/tfs
@@ -38,6 +38,10 @@ probe: install
 # throughput of the cell beside robosuite's Lift (installs robosuite in .venv-robosuite)
 bench-sim: install
 	$(BIN)/python benchmarks/performance/sim_throughput.py --repeats 5 --json out/bench-sim.json
+
+# one training step per method and the world model: ms, GFLOP, GFLOP/s beside a reference matmul
+bench-train: install
+	mkdir -p out && OMP_NUM_THREADS=1 $(BIN)/python benchmarks/performance/train_throughput.py --json out/bench-train.json
 
 # recording throughput and file sizes of tfs collect (RGB, 2 workers)
 bench-collect: install

@@ -1,11 +1,20 @@
-"""`tfs pipeline`'s plan: the stages in data-flow order, completed outputs skipped, and the
-stage-time log that sums a pipeline's measured duration over its invocations."""
+"""`tfs pipeline`'s plan: the stages in data-flow order, completed outputs skipped, estimates from
+measured rates, the schedule that runs trainings side by side, and the stage-time log that sums a
+pipeline's measured duration over its invocations."""
 
 import json
+import time
+from pathlib import Path
 
-from tfs_cli.cli.stages import measured_times, plan_stages, record_stage_time
+import pytest
+
+from tfs_cli.cli import calibration, schedule
+from tfs_cli.cli.calibration import load_or_calibrate, training_jobs
+from tfs_cli.cli.stages import Command, Stage, measured_times, plan_stages, record_stage_time
 from tfs_cli.config import load_preset
 from tfs_cli.data.manifest import EpisodeEntry, Manifest, episode_name
+from tfs_cli.errors import TfsError
+from tfs_cli.train.throughput import measure_job
 
 ORDER = ["collect", "validate", "convert", "wm", "train policy", "bench", "report"]   # world models: train, eval
 
@@ -14,10 +23,18 @@ def _kind(name: str) -> str:
     return "wm" if name.startswith(("train wm", "eval wm")) else next(k for k in ORDER if name.startswith(k))
 
 
+def fake_rates(cfg: dict, step_s: float = 0.1) -> dict:
+    pipe = cfg["pipeline"]
+    train = {job: {"step_s": step_s, "validation_s": 1.0, "sample_s": 0.05, "latents_s": 1e-3}
+             for job in training_jobs(pipe)}
+    return {"train": train, "episode": {t: {"frames": 300, "seconds": 2.0} for t in [*pipe["settings"], "primitives"]}}
+
+
 def test_plan_follows_the_data_flow_and_skips_complete_outputs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     cfg = load_preset("quick")
-    stages = plan_stages("quick", cfg)
+    rates = fake_rates(cfg)
+    stages = plan_stages("quick", cfg, rates)
     kinds = [_kind(s.name) for s in stages]
     assert kinds == sorted(kinds, key=ORDER.index) and set(kinds) == set(ORDER)
     assert not any(s.done for s in stages) and all(s.estimate_s > 0 for s in stages)
@@ -29,10 +46,10 @@ def test_plan_follows_the_data_flow_and_skips_complete_outputs(tmp_path, monkeyp
     manifest = Manifest(task="wiping", setting="nominal", preset="quick", rgb=True, base_seed=0, task_spec={}, sim={})
     manifest.episodes = episodes[:-1]
     manifest.save(folder)
-    assert not next(s for s in plan_stages("quick", cfg) if s.name == "collect wiping").done
+    assert not next(s for s in plan_stages("quick", cfg, rates) if s.name == "collect wiping").done
     manifest.episodes = episodes
     manifest.save(folder)
-    assert next(s for s in plan_stages("quick", cfg) if s.name == "collect wiping").done
+    assert next(s for s in plan_stages("quick", cfg, rates) if s.name == "collect wiping").done
 
 
 def test_stage_times_sum_over_invocations(tmp_path):
@@ -43,3 +60,73 @@ def test_stage_times_sum_over_invocations(tmp_path):
     record_stage_time("bench", "ran", 10.0, log)
     assert measured_times(log) == {"train wm (wrench)": 150.5, "bench": 10.0}
     assert [json.loads(line)["status"] for line in log.read_text().splitlines()] == ["interrupted", "ran", "ran"]
+
+
+def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_world_model(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = load_preset("cpu")
+    slow, fast = (plan_stages("cpu", cfg, fake_rates(cfg, step_s)) for step_s in (0.2, 0.1))
+    by_name = {s.name: s for s in slow}
+    steps = cfg["train_policy"]["steps"]
+    assert by_name["train policy dp wiping"].estimate_s == pytest.approx(
+        cfg["pipeline"]["estimate"]["job_start_s"] + steps * 0.2 + (steps // cfg["train_policy"]["val_every"] + 1) * 1.0)
+    assert by_name["train policy tacforesight wiping"].needs == ("train wm (wrench)",)
+    assert by_name["train policy no_force_condition wiping"].needs == ("train wm (none)",)
+    assert by_name["train policy dp wiping"].needs == () and by_name["bench"].parallel is False
+    assert {"train policy mean wiping", "train policy replay wiping"} <= set(by_name)      # the reference rows
+    assert "train policy zero wiping" not in by_name and "zero" in by_name["bench"].command.arguments["methods"]
+    assert schedule.simulate(fast, 2) < schedule.simulate(slow, 2) < sum(s.estimate_s for s in slow)
+
+
+def _stage(name: str, seconds: float, parallel: bool = True, needs: tuple[str, ...] = ()) -> Stage:
+    return Stage(name, Command("x", print, {}), seconds, False, parallel, needs)
+
+
+def test_the_schedule_runs_the_longest_ready_training_beside_another_and_honours_needs():
+    stages = [_stage("collect", 10, parallel=False), _stage("wm", 100), _stage("eval", 10, needs=("wm",)),
+              _stage("policy on wm", 50, needs=("wm",)), _stage("baseline", 80), _stage("bench", 20, parallel=False)]
+    # 0-10 collect; 10-110 wm beside 10-90 baseline; 110-160 policy on wm beside 110-120 eval; 160-180 bench
+    assert schedule.simulate(stages, 2) == 180
+    assert schedule.simulate(stages, 1) == sum(s.estimate_s for s in stages)
+    with pytest.raises(TfsError, match="cannot start"):
+        schedule.simulate([_stage("a", 1, needs=("b",)), _stage("b", 1, needs=("a",))], 2)
+
+
+def record_span(path: str, seconds: float, fail: bool = False) -> None:
+    """A training job's stand-in: sleeps, then writes its (start, end) to `path`."""
+    start = time.time()
+    time.sleep(seconds)
+    if fail:
+        raise TfsError("the job could not read its store: rebuild it")
+    Path(path).write_text(json.dumps([start, time.time()]))
+
+
+def test_run_starts_jobs_side_by_side_in_processes_and_reports_a_failed_one(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    span = {n: str(tmp_path / f"{n}.json") for n in ("a", "b", "c")}
+    jobs = [Stage("a", Command("x", record_span, {"path": span["a"], "seconds": 1.5}), 2, False, True),
+            Stage("b", Command("x", record_span, {"path": span["b"], "seconds": 0.5}), 1, False, True),
+            Stage("c", Command("x", record_span, {"path": span["c"], "seconds": 0.1}), 1, False, True, ("b",))]
+    alone, logged = [], []
+    tail = Stage("tail", Command("x", print, {}), 1, False)
+    schedule.run([*jobs, tail], 2, alone.append, lambda stage, status, s: logged.append((stage.name, status)),
+                 console=None)
+    a, b, c = (json.loads(Path(span[n]).read_text()) for n in "abc")
+    assert b[0] < a[1] and a[0] < b[1]                    # a and b overlapped
+    assert c[0] >= b[1]                                    # c waited for b
+    assert [s.name for s in alone] == ["tail"] and sorted(logged) == [("a", "ran"), ("b", "ran"), ("c", "ran")]
+    broken = Stage("broken", Command("x", record_span, {"path": str(tmp_path / "x"), "seconds": 0, "fail": True}),
+                   1, False, True)
+    with pytest.raises(TfsError, match="stage 'broken' failed: the job could not read its store: rebuild it"):
+        schedule.run([broken], 2, alone.append, lambda *a: None, console=None)
+
+
+def test_the_calibration_is_cached_per_preset_and_measures_each_job(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(calibration, "calibrate", lambda cfg, workers: calls.append(cfg) or fake_rates(cfg))
+    cfg = load_preset("quick")
+    assert load_or_calibrate(cfg, tmp_path, 2) == load_or_calibrate(cfg, tmp_path, 2) and len(calls) == 1
+    load_or_calibrate(load_preset("quick", ["train_policy.batch=8"]), tmp_path, 2)
+    assert len(calls) == 2                                 # other sizes, other rates
+    wm, policy = measure_job(cfg, "wm:wrench", steps=1), measure_job(cfg, "dp", steps=1)
+    assert wm["step_s"] > 0 and wm["latents_s"] > 0 and policy["sample_s"] > 0 and policy["validation_s"] > 0

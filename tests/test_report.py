@@ -89,6 +89,13 @@ def test_sign_flip_test():
     assert stats.sign_flip_p(rng.standard_normal(30)) > 0.05
 
 
+def test_sign_test_is_the_exact_binomial_tail_ignoring_ties():
+    assert stats.sign_test_p(np.zeros(20)) == 1.0                        # all ties: no evidence
+    assert stats.sign_test_p(np.r_[np.ones(9), -1.0, np.zeros(5)]) == pytest.approx(2 * 11 / 2 ** 10)
+    assert stats.sign_test_p(-np.ones(6)) == pytest.approx(2 / 2 ** 6)   # two-sided: the sign does not matter
+    assert stats.sign_test_p([0.5, -0.1]) == 1.0                         # magnitudes do not count
+
+
 def test_paper_numbers_match_the_tex_and_the_quoted_averages():
     ours = paper.TABLE_I["tacforesight"]
     nominal = np.mean([ours[s] for s in ("wiping", "swiping", "adjustment", "locking", "insertion")])

@@ -23,12 +23,7 @@ import torch
 from tfs_cli.config import load_preset
 from tfs_cli.methods.registry import get_method
 from tfs_cli.runtime.chunk import ChunkRuntime
-
-
-def fake_stats() -> dict:
-    stats = {k: [0.0] * n for k, n in (("action_min", 7), ("state_mean", 17), ("wrench_mean", 6))}
-    stats.update(action_max=[0.01] * 7, state_std=[1.0] * 17, wrench_std=[1.0] * 6)
-    return stats
+from tfs_cli.train.throughput import fake_meta
 
 
 def build_runtime(preset: dict, method: str, device: str):
@@ -36,19 +31,16 @@ def build_runtime(preset: dict, method: str, device: str):
     from tfs_cli.nets.wm import StreamingWM, TacForceWM
 
     spec = get_method(method)
-    meta = {"stats": fake_stats()}
+    meta = fake_meta(preset, method)
     wm = None
     if spec.wm_condition:
-        model = TacForceWM(preset["wm"], spec.wm_condition)
-        wm = StreamingWM(model.to(device))
-        meta.update(latents="features/wm/bench", latent_dim=preset["wm"]["dim"], wm_horizon=preset["wm"]["horizon"])
+        wm = StreamingWM(TacForceWM(preset["wm"], spec.wm_condition).to(device))
     vision = None
     if preset["policy"]["vision"]["name"] == "dinov2_small":
         from tfs_cli.nets.vision import VisionEncoder, dinov2_small
 
         cfg = preset["policy"]["vision"]
         vision = VisionEncoder("dinov2_small", dinov2_small(), 384, image_size=cfg["image_size"]).to(device).eval()
-        meta.update(vision_key="features/vision/dinov2_small", vision_dim=384)
     policy = spec.build(preset, meta).to(device)
     runtime = spec.runtime or ChunkRuntime
     return runtime(policy, preset["policy"]["execute"], wm, vision, device)

@@ -27,9 +27,11 @@ def pipeline(
                                         "paper (the paper's sizes, GPUs), or a YAML file.")] = "quick",
     out: Annotated[Path, typer.Option("--out",
                                       help="Working folder: data/, runs/ and results/ go under it.")] = Path("."),
-    dry_run: Annotated[bool, typer.Option("--dry-run", help="Print the plan and stop.")] = False,
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="Print the plan and its time estimate, and stop.")] = False,
 ) -> None:
     """Run the whole chain in a working folder, skipping every stage whose outputs are complete."""
+    from tfs_cli.cli import schedule
+    from tfs_cli.cli.calibration import load_or_calibrate
     from tfs_cli.cli.stages import WORKSPACE, measured_times, plan_stages, record_stage_time
 
     cfg = load_preset(preset)
@@ -37,23 +39,31 @@ def pipeline(
     os.chdir(out)
     preset_arg = preset if preset in ("test", "quick", "cpu", "paper") else str(Path(preset).resolve())
     console = Console()
-    stages = plan_stages(preset_arg, cfg)
+    workers = cfg["pipeline"]["workers"]
+    rates = load_or_calibrate(cfg, WORKSPACE.runs, workers, console)
+    stages = plan_stages(preset_arg, cfg, rates)
+    estimates = {s.name: s.estimate_s for s in stages}
     table = Table(title=f"tfs pipeline --preset {preset} in {Path.cwd()}")
     for column in ("stage", "command", "estimate"):
         table.add_column(column)
     for stage in stages:
         table.add_row(stage.name, stage.command.line(), "done" if stage.done else _duration(stage.estimate_s))
     console.print(table)
-    console.print(f"to run: {sum(not s.done for s in stages)} of {len(stages)} stages, about "
-                  f"{_duration(sum(s.estimate_s for s in stages if not s.done))}")
+    left = [s for s in stages if not s.done]
+    console.print(f"to run: {len(left)} of {len(stages)} stages, about {_duration(schedule.simulate(left, workers))} "
+                  f"(the trainings {workers} at a time; {_duration(sum(s.estimate_s for s in left))} one after another)")
     if dry_run:
         return
-    summary, started = [], time.perf_counter()
-    for index, stage in enumerate(stages):
-        if stage.done:
-            summary.append((stage.name, "skipped (complete)", 0.0))
-            continue
-        stage = plan_stages(preset_arg, cfg)[index]          # earlier stages may have completed this one's inputs
+    started = time.perf_counter()
+    ran: dict[str, float] = {}
+
+    def finished_stage(stage, status: str, seconds: float) -> None:
+        record_stage_time(stage.name, status, seconds)
+        if status == "ran":
+            ran[stage.name] = seconds
+
+    def run_alone(stage) -> None:
+        stage = next(s for s in plan_stages(preset_arg, cfg, rates) if s.name == stage.name)   # inputs may be new
         console.rule(f"[bold]{stage.name}[/]  {stage.command.line()}")
         start, status = time.perf_counter(), "interrupted"
         try:
@@ -66,15 +76,23 @@ def pipeline(
             raise TfsError(f"stage '{stage.name}' failed: {exc} — fix it and rerun `tfs pipeline --preset {preset}` "
                            "to continue") from None
         finally:
-            record_stage_time(stage.name, status, time.perf_counter() - start)
-        summary.append((stage.name, "ran", time.perf_counter() - start))
+            finished_stage(stage, status, time.perf_counter() - start)
+
+    try:
+        schedule.run(left, workers, run_alone, finished_stage, console)
+    except TfsError as exc:
+        raise TfsError(f"{exc} — fix it and rerun `tfs pipeline --preset {preset}` to continue") from None
     measured = measured_times()
     result = Table(title=f"pipeline finished in {_duration(time.perf_counter() - started)}")
-    for column in ("stage", "status", "wall", "measured over every run"):
+    for column in ("stage", "status", "estimate", "wall", "wall ÷ estimate", "measured over every run"):
         result.add_column(column)
-    for name, status, seconds in summary:
-        result.add_row(name, status, _duration(seconds) if seconds else "–",
-                       _duration(measured[name]) if name in measured else "–")
+    for stage in stages:
+        seconds = ran.get(stage.name)
+        result.add_row(stage.name, "skipped (complete)" if stage.done else "ran",
+                       "–" if stage.done else _duration(estimates[stage.name]),
+                       _duration(seconds) if seconds else "–",
+                       f"{seconds / estimates[stage.name]:.2f}" if seconds and estimates[stage.name] > 0 else "–",
+                       _duration(measured[stage.name]) if stage.name in measured else "–")
     console.print(result)
     console.print(f"measured duration of the whole pipeline in this folder, summed over its runs: "
                   f"{_duration(sum(measured.get(s.name, 0.0) for s in stages))}"

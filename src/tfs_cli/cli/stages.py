@@ -5,7 +5,9 @@ stage calls its command's function directly. A stage whose outputs are complete 
 unfinished one resumes, so an interrupted pipeline continues where it stopped.
 
 Sizes come from the preset's `pipeline` section (episodes, methods, settings); the time estimates
-from its `estimate` rates, measured on a 2-core machine. Every stage that runs appends its wall time
+from rates measured on this machine (`tfs_cli.cli.calibration`), except the few small stages whose
+fixed seconds the preset's `pipeline.estimate` gives. The trainings run two at a time on one thread
+each (`tfs_cli.cli.schedule`); collect and bench run alone on every core. Every stage that runs appends its wall time
 to the workspace's stage-time log, so the measured duration of a pipeline that took several
 invocations is the sum over them.
 """
@@ -29,7 +31,9 @@ from tfs_cli.cli.evaluate import eval_wm
 from tfs_cli.cli.report import report
 from tfs_cli.cli.train import train_policy, train_wm
 from tfs_cli.data.manifest import MANIFEST, Manifest
-from tfs_cli.vocabulary import EXPERT
+from tfs_cli.methods.registry import get_method
+from tfs_cli.sim.tasks.spec import load_task_spec
+from tfs_cli.vocabulary import EXPERT, NO_CHECKPOINT, REFERENCES, WRENCH
 from tfs_cli.workspace import EVAL, FIGURES, METRICS, MODEL, REPORT, STATE, TRIALS, Workspace
 
 WORKSPACE = Workspace()              # relative: the pipeline runs in its working folder
@@ -67,8 +71,12 @@ class Command:
 class Stage:
     name: str
     command: Command
-    estimate_s: float          # seconds on the reference machine when it has to run in full
+    estimate_s: float          # seconds it takes on this machine when it runs (what is left of it)
     done: bool                 # its outputs are complete: skipped
+    parallel: bool = False     # a single-thread training job that runs beside another (else: alone, on every core)
+    needs: tuple[str, ...] = ()    # stages it waits for besides every earlier stage that runs alone
+    run: Path | None = None    # the run folder whose metrics.jsonl shows its progress
+    steps: int = 0             # its training steps, for the progress
 
 
 def _dataset_complete(folder: Path, episodes: int) -> bool:
@@ -113,50 +121,104 @@ def measured_times(path: Path = WORKSPACE.stage_times) -> dict[str, float]:
     return totals
 
 
-def plan_stages(preset_name: str, cfg: dict) -> list[Stage]:
-    """Every stage of the pipeline in order, with its command, its estimate and whether it is done."""
-    pipe, rate, ws = cfg["pipeline"], cfg["pipeline"]["estimate"], WORKSPACE
+def _done_steps(folder: Path) -> int:
+    metrics = folder / METRICS
+    if not metrics.exists():
+        return 0
+    lines = [line for line in metrics.read_text().splitlines() if line.strip()]
+    return int(json.loads(lines[-1])["step"]) if lines else 0
+
+
+def _training_s(rates: dict, steps: int, done: int, val_every: int, start_s: float) -> float:
+    """Seconds for the steps left of a run: its process's start, the steps and their validation passes."""
+    left = max(0, steps - done)
+    return start_s + left * rates["step_s"] + (left // val_every + 1) * rates["validation_s"]
+
+
+def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trials_left: int) -> float:
+    """Seconds for `trials_left` of the bench's trials (spread over its cells) on `pipeline.workers`:
+    the expert runs its episode's frames, the other methods the setting's horizon, at the sim rate of
+    the setting's expert episode, plus a chunk every `policy.execute` frames shared by a bench batch
+    and, for methods that read a world model, its tokenizer on every frame."""
+    frame_hz, execute, batch = cfg["sim"]["rates"]["frame_hz"], cfg["policy"]["execute"], cfg["bench"]["batch"]
+    wm_rates = rates["train"].get(f"wm:{WRENCH}", {})
+    total = 0.0
+    for method, setting in cells:
+        episode = rates["episode"][setting]
+        frames = episode["frames"] if method == EXPERT else load_task_spec(setting)["horizon_s"] * frame_hz
+        trial = frames * episode["seconds"] / episode["frames"]
+        model = rates["train"].get(method)
+        if model is not None:
+            trial += frames / execute * model["sample_s"] / batch
+            if get_method(method).wm_condition:
+                trial += frames * wm_rates.get("latents_s", 0.0)
+        total += trial
+    per_trial = total / max(1, len(cells))
+    return trials_left * per_trial / cfg["pipeline"]["workers"]
+
+
+def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
+    """Every stage of the pipeline in order, with its command, its estimate from the measured `rates`
+    (`tfs_cli.cli.calibration`) and whether it is done."""
+    pipe, fixed, ws = cfg["pipeline"], cfg["pipeline"]["estimate"], WORKSPACE
+    workers = pipe["workers"]
     stages: list[Stage] = []
     tasks = [*pipe["settings"], "primitives"]
+    frames = 0.0
     for task in tasks:
         count = pipe["primitives"] if task == "primitives" else pipe["episodes"]
-        folder = ws.dataset(task)
+        folder, episode = ws.dataset(task), rates["episode"][task]
+        frames += count * episode["frames"]
         stages.append(Stage(f"collect {task}", Command("collect", collect, {
-            "task": task, "episodes": count, "out": folder, "workers": pipe["workers"], "resume": True,
-            "preset": preset_name}), count * rate["collect_episode_s"], _dataset_complete(folder, count)))
-    stages += [Stage(f"validate {t}", Command("validate", validate, {"path": ws.dataset(t)}), rate["validate_s"], False)
+            "task": task, "episodes": count, "out": folder, "workers": workers, "resume": True,
+            "preset": preset_name}), count * episode["seconds"] / workers, _dataset_complete(folder, count)))
+    stages += [Stage(f"validate {t}", Command("validate", validate, {"path": ws.dataset(t)}), fixed["validate_s"], False)
                for t in tasks]
     store = ws.store
     stages.append(Stage("convert to the training store", Command("convert", convert, {
         "sources": [ws.dataset(t) for t in sorted(tasks)], "to": "store", "out": store,
-        "valid_ratio": pipe["valid_ratio"]}), len(tasks) * rate["convert_dataset_s"], store.exists()))
-    wm_steps, policy_steps = cfg["train_wm"]["steps"], cfg["train_policy"]["steps"]
+        "valid_ratio": pipe["valid_ratio"]}), frames * fixed["convert_frame_s"], store.exists()))
+    wm_cfg, policy_cfg = cfg["train_wm"], cfg["train_policy"]
     for condition in pipe["wm_conditions"]:
-        folder = ws.wm_run(condition)
-        stages.append(Stage(f"train wm ({condition})", Command("train wm", train_wm, {
-            "data": [store], "condition": condition, "out": folder, "resume": _resume(folder, wm_steps),
-            "preset": preset_name}), wm_steps * rate["wm_step_s"], _run_complete(folder, wm_steps)))
+        folder, job = ws.wm_run(condition), rates["train"][f"wm:{condition}"]
+        steps = wm_cfg["steps"]
+        estimate = _training_s(job, steps, _done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
+        if condition in (WRENCH, "none"):
+            estimate += frames * job["latents_s"]
+        train_name = f"train wm ({condition})"
+        stages.append(Stage(train_name, Command("train wm", train_wm, {
+            "data": [store], "condition": condition, "out": folder, "resume": _resume(folder, steps),
+            "preset": preset_name}), estimate, _run_complete(folder, steps), True, (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
         stages.append(Stage(f"eval wm ({condition})", Command("eval wm", eval_wm, {
-            "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL}), rate["eval_wm_s"],
-            (folder / EVAL).exists()))
-    methods = [*pipe["methods"], *([EXPERT] if pipe["expert"] else [])]
+            "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL}), fixed["job_start_s"] + fixed["eval_wm_s"],
+            (folder / EVAL).exists(), True, (train_name,)))
+    methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells
-    for method, setting in [cell for cell in cells if cell[0] != EXPERT]:
+    steps = policy_cfg["steps"]
+    for method, setting in [cell for cell in cells if cell[0] not in NO_CHECKPOINT]:
         folder = ws.policy_run(method, setting)
+        if method in REFERENCES:             # fitted from the demos without gradient steps
+            estimate, done, needs = fixed["job_start_s"] + fixed["reference_s"], (folder / MODEL).exists(), ()
+        else:
+            condition = get_method(method).wm_condition
+            estimate = _training_s(rates["train"][method], steps, _done_steps(folder), policy_cfg["val_every"],
+                                   fixed["job_start_s"])
+            done, needs = _run_complete(folder, steps), (f"train wm ({condition})",) if condition else ()
         stages.append(Stage(f"train policy {method} {setting}", Command("train policy", train_policy, {
             "method": method, "task": setting, "data": [store], "out": folder,
-            "resume": _resume(folder, policy_steps), "preset": preset_name}),
-            policy_steps * rate["policy_step_s"], _run_complete(folder, policy_steps)))
+            "resume": method not in REFERENCES and _resume(folder, steps), "preset": preset_name}),
+            estimate, done, True, needs, folder, 0 if method in REFERENCES else steps))
     trials, results = cfg["bench"]["trials"], ws.pipeline_results
     expected, recorded = len(cells) * trials, _trials_recorded(results)
     ablations = {"ablations": ",".join(pipe["ablations"])} if pipe["ablations"] else {}
     stages.append(Stage("bench", Command("bench", bench, {
         "methods": ",".join(methods), **ablations, "tasks": ",".join(pipe["settings"]), "trials": trials,
-        "out": results, "workers": pipe["workers"], "preset": preset_name, "resume": (results / TRIALS).exists()}),
-        (expected - min(recorded, expected)) * rate["trial_s"], recorded >= expected))
+        "out": results, "workers": workers, "preset": preset_name, "resume": (results / TRIALS).exists()}),
+        bench_estimate_s(cfg, rates, cells, expected - min(recorded, expected)), recorded >= expected))
     stages.append(Stage("report", Command("report", report, {
         "results": [results], "fmt": "markdown", "out": results / REPORT, "figures": results / FIGURES,
         "with_paper": True, "wm_eval": [ws.wm_run(c) / EVAL for c in pipe["wm_conditions"]]}),
-        rate["report_s"], False))
+        fixed["report_s"], False))
     return stages
+

@@ -151,13 +151,12 @@ pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chai
   ablations: [parallel_fusion, no_force_condition, no_predicted_tactile, no_cross_attention, no_adaptive_gate]   # on wiping, wiping_p, swiping_p
   wm_conditions: [wrench, none, state, rgb]
   expert: true             # bench the scripted experts too (the ceiling row)
-  workers: 2               # processes for collect and bench
-  estimate:                # seconds on the 2-core reference machine, for the plan's time estimates
-    collect_episode_s: 1.0
+  workers: 2               # processes for collect and bench, and trainings run side by side (one thread each)
+  references: [zero, mean, replay]   # the blind reference rows benched beside the expert (docs/benchmark.md)
+  estimate:                # fixed seconds of the small stages; everything else is measured (tfs_cli.cli.calibration)
     validate_s: 2.0
-    convert_dataset_s: 3.0
-    wm_step_s: 2.0
+    convert_frame_s: 0.0003   # per frame written into the training store
+    job_start_s: 8.0       # a training job's process: start, imports, reading its store
     eval_wm_s: 30.0
-    policy_step_s: 0.15
-    trial_s: 3.0
+    reference_s: 5.0       # fitting a mean or replay reference
     report_s: 5.0

@@ -16,7 +16,4 @@ pipeline:
   valid_ratio: 0.0
   settings: [wiping, locking, wiping_p, swiping_p]
   estimate:
-    wm_step_s: 0.15
     eval_wm_s: 3.0
-    policy_step_s: 0.1
-    trial_s: 2.0

@@ -1,4 +1,4 @@
-"""Small statistics for the report: Wilson and bootstrap intervals, a paired sign-flip test."""
+"""Small statistics for the report: Wilson and bootstrap intervals, paired sign-flip and sign tests."""
 
 from __future__ import annotations
 
@@ -68,3 +68,16 @@ def sign_flip_p(differences, resamples: int = 20_000, seed: int = SEED) -> float
     signs = np.random.default_rng(seed).choice((1.0, -1.0), size=(resamples, d.size))
     hits = int(np.sum(np.abs(signs @ d) / d.size >= observed - tolerance))
     return (1 + hits) / (1 + resamples)
+
+
+def sign_test_p(differences) -> float:
+    """Exact two-sided sign test of median difference 0: the binomial probability, under p = ½, of a
+    split of the non-zero differences at least as uneven as the one observed (ties dropped)."""
+    d = np.asarray(differences, dtype=float)
+    above, below = int(np.sum(d > 0)), int(np.sum(d < 0))
+    n = above + below
+    if n == 0:
+        return 1.0
+    k = min(above, below)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2**n
+    return min(1.0, 2 * tail)

@@ -1,0 +1,112 @@
+"""The rates behind `tfs pipeline`'s time estimates, measured on this machine and cached.
+
+A short calibration (about a minute on two cores) runs, two at a time on one thread each — the way
+the pipeline runs its trainings — a few training steps and one validation pass of every model the
+plan trains (`tfs_cli.train.throughput`), and one expert episode of every task with the camera:
+
+  train[job]      step_s, validation_s (job: a method or `wm:<condition>`), sample_s (one chunk for
+                  a bench batch: a policy's re-planning), latents_s (a world model's latents per frame)
+  episode[task]   frames and seconds of one expert episode: collect's rate and the bench's sim rate
+
+The cache (`runs/pipeline_calibration.json`) is keyed by everything the rates depend on: the
+preset's sizes, the machine, torch and tfs; another key measures again. Stage times the pipeline
+logs refine it (`stages.refined_rates`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing
+import os
+import platform
+import time
+from pathlib import Path
+
+from tfs_cli.atomic import write_json
+from tfs_cli.sim.tasks.spec import load_task_spec
+from tfs_cli.vocabulary import REFERENCES
+
+CALIBRATION = "pipeline_calibration.json"
+SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
+
+
+def training_jobs(pipe: dict) -> list[str]:
+    """Every model kind the plan trains: `wm:<condition>` and each learned method or ablation."""
+    methods = [m for m in [*pipe["methods"], *pipe["ablations"]] if m not in REFERENCES]
+    return [f"wm:{c}" for c in pipe["wm_conditions"]] + list(dict.fromkeys(methods))
+
+
+def calibration_key(cfg: dict) -> str:
+    """sha256 of what the rates depend on."""
+    import torch
+
+    import tfs_cli
+
+    facts = {"preset": {k: cfg[k] for k in SECTIONS}, "machine": [platform.machine(), platform.processor(),
+             os.cpu_count(), _cpu_model()], "torch": torch.__version__, "tfs": tfs_cli.__version__}
+    return "sha256:" + hashlib.sha256(json.dumps(facts, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def _measure(task: tuple[str, str, dict]) -> tuple[str, str, dict]:
+    """One calibration item in a worker process on one thread."""
+    import torch
+
+    torch.set_num_threads(1)
+    kind, name, cfg = task
+    if kind == "train":
+        from tfs_cli.train.throughput import measure_job
+
+        return kind, name, measure_job(cfg, name)
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from tfs_cli.sim.episode import Recorder
+
+    recorder = Recorder(load_task_spec(name), cfg["sim"], rgb=True)
+    start = time.perf_counter()
+    episode = recorder.record(0)
+    return kind, name, {"frames": int(episode.frames), "seconds": time.perf_counter() - start}
+
+
+def calibrate(cfg: dict, workers: int, progress=None) -> dict:
+    """Measure every rate (module docstring) with `workers` single-thread processes."""
+    pipe = cfg["pipeline"]
+    tasks = [("train", job, cfg) for job in training_jobs(pipe)]
+    tasks += [("episode", task, cfg) for task in [*pipe["settings"], "primitives"]]
+    rates: dict = {"train": {}, "episode": {}}
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(max(1, workers), maxtasksperchild=4) as pool:
+        for kind, name, result in pool.imap_unordered(_measure, tasks):
+            rates[kind][name] = result
+            if progress is not None:
+                progress(name)
+    return rates
+
+
+def load_or_calibrate(cfg: dict, runs: Path, workers: int, console=None) -> dict:
+    """The cached rates for this preset and machine, measured first when absent or stale."""
+    path, key = runs / CALIBRATION, calibration_key(cfg)
+    if path.exists():
+        try:
+            cached = json.loads(path.read_text())
+            if cached.get("key") == key:
+                return cached["rates"]
+        except (OSError, ValueError):
+            pass
+    if console is not None:
+        console.print("calibrating the time estimates on this machine (once per preset and machine, about a "
+                      "minute) ...")
+    start = time.perf_counter()
+    rates = calibrate(cfg, workers)
+    runs.mkdir(parents=True, exist_ok=True)
+    write_json(path, {"key": key, "measured_s": round(time.perf_counter() - start, 1), "rates": rates})
+    return rates

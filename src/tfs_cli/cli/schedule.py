@@ -1,0 +1,193 @@
+"""How `tfs pipeline` runs its stages on the machine's cores, and the wall time that takes.
+
+A stage that runs alone (collect, validate, convert, bench, report: they use every core themselves)
+waits for every stage before it, and every stage after it waits for it. Between two such stages
+the training jobs run `workers` at a time, each in its own process on one thread (two single-thread
+trainings side by side do about 1.9 times the work of one, a two-thread one about 1.5 times), the
+longest ready one first, each after the stages it `needs`. `simulate` plays that schedule on the
+estimates, `run` plays it for real: a job's output goes to `<run folder>/stage.log` (or
+runs/logs/), and the live table shows each running job's step, rate and time left.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from rich.live import Live
+from rich.table import Table
+
+from tfs_cli.cli.stages import WORKSPACE, Stage
+from tfs_cli.errors import TfsError, first_line
+from tfs_cli.workspace import METRICS
+
+STAGE_LOG = "stage.log"
+
+
+def _next(waiting: list[Stage], finished: set[str], planned: set[str], running: int, workers: int) -> Stage | None:
+    """The stage to start now, if any: the first waiting stage when it runs alone and nothing runs;
+    else the longest ready training job up to the next stage that runs alone. A need outside the
+    `planned` stages (complete before this run) is met."""
+    if not waiting or running >= workers:
+        return None
+    if not waiting[0].parallel:
+        return waiting[0] if running == 0 else None
+    group = []
+    for stage in waiting:
+        if not stage.parallel:
+            break
+        group.append(stage)
+    ready = [s for s in group if all(n in finished or n not in planned for n in s.needs)]
+    return max(ready, key=lambda s: s.estimate_s) if ready else None
+
+
+def simulate(stages: list[Stage], workers: int) -> float:
+    """Wall seconds of running `stages` (those left) by the schedule, on their estimates."""
+    waiting, finished, running, now = list(stages), set(), [], 0.0      # running: (end time, name, parallel)
+    planned = {s.name for s in stages}
+    while waiting or running:
+        alone = any(not parallel for _, _, parallel in running)
+        stage = None if alone else _next(waiting, finished, planned, len(running), workers)
+        if stage is not None:
+            waiting.remove(stage)
+            running.append((now + stage.estimate_s, stage.name, stage.parallel))
+            continue
+        if not running:                      # cannot happen with a consistent plan; do not loop forever
+            raise TfsError(f"the pipeline plan cannot start {waiting[0].name}: a stage it needs is missing")
+        running.sort()
+        now, name, _ = running.pop(0)
+        finished.add(name)
+    return now
+
+
+def _job(stage: Stage, log: Path) -> None:
+    """A training job's process: one thread, output to `log`, exit 1 with the error's line on failure."""
+    import torch
+
+    torch.set_num_threads(1)
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("a") as out:
+        os.dup2(out.fileno(), 1)
+        os.dup2(out.fileno(), 2)
+        sys.stdout = sys.stderr = open(1, "w", buffering=1, closefd=False)
+        try:
+            stage.command()
+        except TfsError as exc:
+            print(f"error: {exc}", flush=True)
+            sys.exit(1)
+
+
+def log_path(stage: Stage) -> Path:
+    """Where a training job's output goes."""
+    if stage.run is not None:
+        return stage.run / STAGE_LOG
+    return WORKSPACE.runs / "logs" / (stage.name.replace(" ", "_").replace("(", "").replace(")", "") + ".log")
+
+
+def _step(stage: Stage) -> int:
+    metrics = stage.run / METRICS if stage.run is not None else None
+    if metrics is None or not metrics.exists():
+        return 0
+    try:
+        with metrics.open("rb") as f:
+            f.seek(max(0, metrics.stat().st_size - 4096))
+            lines = [line for line in f.read().decode(errors="replace").splitlines() if line.strip()]
+        return int(json.loads(lines[-1])["step"]) if lines else 0
+    except (OSError, ValueError, KeyError):
+        return 0
+
+
+def _table(running: dict, done: int, total: int) -> Table:
+    table = Table(title=f"training jobs: {done} of {total} done, {len(running)} running (one thread each)")
+    for column in ("stage", "step", "rate", "elapsed", "left (est.)"):
+        table.add_column(column)
+    for name, (_, stage, start, first_step) in running.items():
+        elapsed, step = time.perf_counter() - start, _step(stage)
+        rate = (step - first_step) / elapsed if elapsed > 0 else 0.0
+        left = (stage.steps - step) / rate if rate > 0 else stage.estimate_s - elapsed
+        table.add_row(name, f"{step}/{stage.steps}" if stage.steps else "–", f"{rate:.2f} steps/s" if rate else "–",
+                      _clock(elapsed), _clock(max(0.0, left)))
+    return table
+
+
+def _clock(seconds: float) -> str:
+    minutes, secs = divmod(int(seconds), 60)
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours}:{minutes:02d}:{secs:02d}"
+
+
+def run(stages: list[Stage], workers: int, run_alone: Callable[[Stage], None],
+        finished_stage: Callable[[Stage, str, float], None], console) -> None:
+    """Run `stages` by the schedule: `run_alone(stage)` in this process for the stages that run alone,
+    a process per training job; `finished_stage(stage, status, seconds)` after each."""
+    waiting, finished, running = list(stages), set(), {}      # running: name → (process, stage, start, step)
+    planned = {s.name for s in stages}
+    context = multiprocessing.get_context("spawn")
+    previous = signal.signal(signal.SIGTERM, _interrupt)       # a killed pipeline stops its jobs too
+    total = sum(s.parallel for s in stages)
+    done = 0
+    live: Live | None = None
+    try:
+        while waiting or running:
+            stage = _next(waiting, finished, planned, len(running), workers)
+            if stage is not None and not stage.parallel:
+                if live is not None:
+                    live.stop()
+                    live = None
+                waiting.remove(stage)
+                run_alone(stage)
+                finished.add(stage.name)
+                continue
+            if stage is not None:
+                waiting.remove(stage)
+                os.environ.update(OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")     # the job's numpy and torch
+                process = context.Process(target=_job, args=(stage, log_path(stage)), name=stage.name)
+                process.start()
+                running[stage.name] = (process, stage, time.perf_counter(), _step(stage))
+                continue
+            if not running:
+                raise TfsError(f"the pipeline plan cannot start {waiting[0].name}: a stage it needs is missing")
+            if live is None:
+                live = Live(_table(running, done, total), console=console, refresh_per_second=1)
+                live.start()
+            time.sleep(1.0)
+            for name, (process, job, start, _) in list(running.items()):
+                if process.is_alive():
+                    continue
+                process.join()
+                del running[name]
+                seconds = time.perf_counter() - start
+                if process.exitcode != 0:
+                    finished_stage(job, "failed", seconds)
+                    raise TfsError(f"stage '{name}' failed: {_last_line(log_path(job))} (its output: {log_path(job)})")
+                finished_stage(job, "ran", seconds)
+                finished.add(name)
+                done += 1
+            live.update(_table(running, done, total))
+    finally:
+        if live is not None:
+            live.stop()
+        for process, job, start, _ in running.values():      # interrupted: stop the jobs, log them
+            process.terminate()
+            process.join()
+            finished_stage(job, "interrupted", time.perf_counter() - start)
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def _last_line(log: Path) -> str:
+    try:
+        lines = [line for line in log.read_text(errors="replace").splitlines() if line.strip()]
+    except OSError:
+        return "no output"
+    errors = [line for line in lines if line.startswith("error:")]
+    return first_line((errors or lines or ["no output"])[-1].removeprefix("error: "))
