@@ -6,8 +6,10 @@
 In a temporary folder, `test` preset, one thread: collect 3 Swiping demos (seeds 0–2, with the
 camera), convert them to a store, train the world model and DP and TacForeSight for a few steps,
 and bench the expert, DP and TacForeSight on 2 Swiping trials. The fingerprint holds the sha256
-of every store array and attribute, the training metrics and the trial records, all without
-wall-clock fields (times, latencies, versions). About two minutes on one core.
+of every store array and attribute, of the world model's latents (its run folder's latents.h5),
+the training metrics and the trial records, all without wall-clock fields (times, latencies,
+versions). Re-recorded on 12-18 when the latents moved out of the store (issue 22): their z and
+zhat digests equal the ones the store held before, and nothing else changed. About two minutes on one core.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import h5py  # noqa: E402
 
 from tfs_cli.cli.app import main  # noqa: E402
 from tfs_cli.vocabulary import WRENCH  # noqa: E402
-from tfs_cli.workspace import METRICS, TRIALS, Workspace  # noqa: E402
+from tfs_cli.workspace import LATENTS, METRICS, TRIALS, Workspace  # noqa: E402
 
 WALL_CLOCK = {"wall_seconds", "latency_ms", "replan_latency_ms", "tfs_version", "checkpoint", "time_s", "wall_s",
               "elapsed_s", "seconds"}
@@ -42,8 +44,9 @@ def tfs(*argv: str) -> None:
             raise RuntimeError(f"tfs {' '.join(argv)} exited {exc.code}") from None
 
 
-def store_digest(path: Path) -> dict[str, str]:
-    """sha256 of every dataset's bytes and of every attribute, by HDF5 path."""
+def store_digest(path: Path, skip: tuple[str, ...] = ("sources",)) -> dict[str, str]:
+    """sha256 of every dataset's bytes and of every attribute but `skip` (absolute temporary paths,
+    digests of them), by HDF5 path."""
     out: dict[str, str] = {}
     with h5py.File(path, "r") as f:
         def visit(name: str, item) -> None:
@@ -53,7 +56,7 @@ def store_digest(path: Path) -> dict[str, str]:
                 out[f"{name}@{key}"] = hashlib.sha256(repr(value).encode()).hexdigest()
         f.visititems(visit)
         for key, value in f.attrs.items():
-            if key != "sources":                          # absolute temporary paths
+            if key not in skip:
                 out[f"@{key}"] = hashlib.sha256(repr(value).encode()).hexdigest()
     return out
 
@@ -76,6 +79,7 @@ def fingerprint(work: Path) -> dict:
     tfs("bench", "--methods", "expert,dp,tacforesight", "--tasks", "swiping", "--trials", "2", "--runs", str(runs.runs),
         "--out", str(work / "results"), "--workers", "1", "--preset", "test")
     return {"store": store_digest(store),
+            "latents": store_digest(runs.wm_run(WRENCH) / LATENTS, skip=("store",)),
             "wm_metrics": lines(runs.wm_run(WRENCH) / METRICS),
             "policy_metrics": {m: lines(runs.policy_run(m, "swiping") / METRICS) for m in ("dp", "tacforesight")},
             "trials": sorted(lines(work / "results" / TRIALS), key=lambda r: (r["method"], r["trial"]))}

@@ -183,14 +183,15 @@ class TrainingStore:
 
     @property
     def fingerprint(self) -> str:
-        """sha256 of the episode table, the streams' shapes and the root attributes: names this store's
-        content in the files derived from it (world-model latents)."""
+        """sha256 of the episode table, the streams' shapes and the root attributes but `sources` (the
+        dataset folders, which may move): names this store's content in the files derived from it
+        (world-model latents)."""
         digest = hashlib.sha256()
         for name in sorted(self.episodes):
             digest.update(name.encode() + np.ascontiguousarray(self.episodes[name]).tobytes())
         for key in self.streams:
             digest.update(f"{key}{self.file[f'frames/{key}'].shape}".encode())
-        for name in sorted(self.file.attrs):
+        for name in sorted(set(self.file.attrs) - {"sources"}):
             digest.update(f"{name}={self.file.attrs[name]}".encode())
         return "sha256:" + digest.hexdigest()
 

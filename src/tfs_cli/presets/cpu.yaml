@@ -61,6 +61,7 @@ train_wm:
   slices: 256              # SIGReg random directions per step
   val_every: 250
   val_batches: 8
+  memory_gb: 8.0           # GiB the training windows may hold; above it they are read in blocks of episodes (tfs_cli.train.blocks)
   seed: 0
 policy:                    # the policies (methods/tacforesight and the baselines); the paper's sizes in paper.yaml
   vision:
@@ -94,6 +95,7 @@ train_policy:
   ema: 0.999               # EMA decay cap; the decay ramps as 1 − (1 + step)^−0.75 up to it
   val_every: 500
   val_batches: 4
+  memory_gb: 8.0           # GiB the training samples may hold; above it they are read in blocks of episodes
   seed: 0
 bench:                     # `tfs bench` (bench/); docs/benchmark.md
   trials: 20               # trials per method and task setting (the paper's 20)

@@ -20,7 +20,8 @@ from tfs_cli.methods.registry import get_method
 from tfs_cli.metrics import action_error
 from tfs_cli.nets.normalize import compute_stats
 from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, train
-from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows, gather_rows
+from tfs_cli.train.blocks import read_rows
+from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
 from tfs_cli.workspace import CONFIG, MODEL, WM
 
@@ -93,11 +94,11 @@ def episode_stats(store: TrainingStore, episodes: np.ndarray, policy_cfg: dict) 
     "chunk" the action range is that of the anchored chunks the policy learns."""
     rows = episode_rows(store, episodes)
     file = store.file
-    state = gather_rows(file["frames/obs/state"], rows)
-    stats = compute_stats(gather_rows(file["frames/action"], rows), state,
-                          gather_rows(file["frames/obs/wrench"], rows).reshape(-1, 6))
+    state = read_rows(file["frames/obs/state"], rows)
+    stats = compute_stats(read_rows(file["frames/action"], rows), state,
+                          read_rows(file["frames/obs/wrench"], rows).reshape(-1, 6))
     if action_frame(policy_cfg) == "chunk":
-        low, high = chunk_action_range(gather_rows(file["frames/action_abs"], rows), state,
+        low, high = chunk_action_range(read_rows(file["frames/action_abs"], rows), state,
                                        store.episodes["length"][episodes], policy_cfg["horizon"])
         stats.update(action_min=low.tolist(), action_max=high.tolist())
     return stats
@@ -119,8 +120,9 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes)}
     model = get_method(method).build(preset, meta)
     try:
-        train_windows = PolicySampler(store, train_episodes, model.spec, cfg["seed"] + 7919 * rank)
-        valid_windows = PolicySampler(store, valid_episodes, model.spec, cfg["seed"] + 1)
+        budget = cfg["memory_gb"]
+        train_windows = PolicySampler(store, train_episodes, model.spec, cfg["seed"] + 7919 * rank, budget, cfg["batch"])
+        valid_windows = PolicySampler(store, valid_episodes, model.spec, cfg["seed"] + 1, budget, cfg["batch"])
     except KeyError as exc:
         raise TfsError(f"{store_path} lacks {exc.args[0]}: collect with RGB or rebuild the store") from None
     store.close()

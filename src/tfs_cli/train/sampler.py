@@ -10,36 +10,49 @@ import torch
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.inputs import InputSpec, batch_layout, causal_wrench, chunk_rows, history_rows
 from tfs_cli.sim.actions import relative_actions, rotation_from_6d, tcp_pose
+from tfs_cli.train.blocks import EpisodeBlocks, read_rows
 
 
 class PolicySampler:
     """Random training samples (frame t of a random episode, uniform over frames) from `episodes`
-    of a store; the episodes' rows are copied into memory once. Batch k is a function of
-    (seed, k) only, so a resumed run draws the batches the uninterrupted one would have."""
+    of a store; the episodes' rows are copied into memory — all at once, or in blocks of episodes
+    when they exceed `budget_gb` (`tfs_cli.train.blocks`; `batch_size` sizes a block's share of
+    batches). Batch k is a function of (seed, k) only, so a resumed run draws the batches the
+    uninterrupted one would have."""
 
-    def __init__(self, store: TrainingStore, episodes: np.ndarray, spec: InputSpec, seed: int):
+    def __init__(self, store: TrainingStore, episodes: np.ndarray, spec: InputSpec, seed: int,
+                 budget_gb: float = float("inf"), batch_size: int = 64):
         if len(episodes) == 0:
             raise ValueError("no episodes to sample from")
-        self.spec, self.seed = spec, seed
+        self.store, self.spec, self.seed = store, spec, seed
+        self.keys = {k: v[0] for k, v in spec.frame_streams().items()}
+        if spec.latents:
+            self.keys["zhat"] = f"{spec.latents}/zhat"
+        if spec.actions and spec.action_frame == "chunk":
+            self.keys.update(targets="frames/action_abs", tcp="frames/obs/state")
+        elif spec.actions:
+            self.keys["action"] = "frames/action"
+        if spec.future_wrench:
+            self.keys["future_wrench"] = "frames/obs/wrench"
+        for key in self.keys.values():
+            if key not in store:
+                raise KeyError(key)
+        self.data: dict[str, np.ndarray] = {}
+        self.blocks = EpisodeBlocks(store, np.asarray(episodes), list(dict.fromkeys(self.keys.values())), budget_gb,
+                                    seed, batch_size, self._fill)
+        self.blocks.load(0)
+
+    def _fill(self, episodes: np.ndarray) -> None:
+        """Copy the rows of `episodes` (sorted store indices) into memory."""
+        store = self.store
         lengths = store.episodes["length"][episodes]
         rows = episode_rows(store, episodes)
         self.first = np.repeat(np.cumsum(lengths) - lengths, lengths)         # per local row
         self.last = self.first + np.repeat(lengths, lengths) - 1
         self.frames = len(rows)
-        self.data: dict[str, np.ndarray] = {}
-        keys = {k: v[0] for k, v in spec.frame_streams().items()}
-        if spec.latents:
-            keys["zhat"] = f"{spec.latents}/zhat"
-        if spec.actions and spec.action_frame == "chunk":
-            keys.update(targets="frames/action_abs", tcp="frames/obs/state")
-        elif spec.actions:
-            keys["action"] = "frames/action"
-        if spec.future_wrench:
-            keys["future_wrench"] = "frames/obs/wrench"
-        for name, key in keys.items():
-            if key not in store:
-                raise KeyError(key)
-            self.data[name] = gather_rows(store.dataset(key), rows)
+        self.data = {}                                   # free the last block before reading the next
+        for name, key in self.keys.items():
+            self.data[name] = read_rows(store.dataset(key), rows)
             if key == "frames/obs/wrench":
                 self.data[name] = causal_wrench(self.data[name], self.first)
 
@@ -60,6 +73,7 @@ class PolicySampler:
         return {k: torch.from_numpy(np.ascontiguousarray(batch_layout(k, v))) for k, v in out.items()}
 
     def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:
+        self.blocks.load(index)
         rng = np.random.default_rng([self.seed, index])
         return self.rows_batch(rng.integers(self.frames, size=size))
 
@@ -90,9 +104,3 @@ def episode_rows(store: TrainingStore, episodes: np.ndarray) -> np.ndarray:
     """The store rows of `episodes` (sorted indices), concatenated."""
     starts, lengths = store.episodes["start"][episodes], store.episodes["length"][episodes]
     return np.concatenate([np.arange(s, s + n) for s, n in zip(starts, lengths, strict=True)])
-
-
-def gather_rows(dataset, rows: np.ndarray) -> np.ndarray:
-    """dataset[rows] for sorted rows made of contiguous runs, read run by run (fast in h5py)."""
-    breaks = np.flatnonzero(np.diff(rows) != 1) + 1
-    return np.concatenate([dataset[run[0]: run[-1] + 1] for run in np.split(rows, breaks)])

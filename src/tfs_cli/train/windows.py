@@ -6,31 +6,49 @@ import numpy as np
 import torch
 
 from tfs_cli.data.store import TrainingStore
+from tfs_cli.train.blocks import EpisodeBlocks, read_rows
 
 
 class WindowSampler:
     """Random windows of `length` frames from one split; batch k is a function of (seed, k) only,
-    so a resumed run draws exactly the batches the uninterrupted one would have."""
+    so a resumed run draws exactly the batches the uninterrupted one would have. The streams are
+    read into memory whole, or in blocks of episodes when they exceed `budget_gb`
+    (`tfs_cli.train.blocks`; `batch_size` sizes a block's share of batches)."""
 
-    def __init__(self, store: TrainingStore, split: str, length: int, keys: list[str], seed: int):
+    def __init__(self, store: TrainingStore, split: str, length: int, keys: list[str], seed: int,
+                 budget_gb: float = float("inf"), batch_size: int = 32):
         self.store, self.length, self.seed = store, length, seed
         self.keys = [k for k in keys if k in store.streams]
         episodes = store.split(split)
         episodes = episodes[store.episodes["length"][episodes] >= length]
         if len(episodes) == 0:
             raise ValueError(f"no {split} episode has {length} frames")
-        self.starts = store.episodes["start"][episodes]
-        self.spans = store.episodes["length"][episodes] - length + 1
-        for key in self.keys:
-            store.load(key)
+        self.data: dict[str, np.ndarray] = {}
+        self.blocks = EpisodeBlocks(store, episodes, [f"frames/{k}" for k in self.keys], budget_gb, seed,
+                                    batch_size * length, self._fill)
+        self.blocks.load(0)
+
+    def _fill(self, episodes: np.ndarray) -> None:
+        """Put `episodes` in memory: the whole streams (one block) or the block's rows."""
+        starts, lengths = self.store.episodes["start"][episodes], self.store.episodes["length"][episodes]
+        self.spans = lengths - self.length + 1
+        if not self.blocks.blocked:
+            self.starts = starts
+            self.data = {key: self.store.load(key) for key in self.keys}
+            return
+        self.data = {}                                   # free the last block before reading the next
+        rows = np.concatenate([np.arange(s, s + n) for s, n in zip(starts, lengths, strict=True)])
+        self.starts = np.cumsum(lengths) - lengths
+        self.data = {key: read_rows(self.store.dataset(f"frames/{key}"), rows) for key in self.keys}
 
     def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:
+        self.blocks.load(index)
         rng = np.random.default_rng([self.seed, index])
         pick = rng.integers(len(self.starts), size=size)
         rows = self.starts[pick] + (rng.random(size) * self.spans[pick]).astype(np.int64)
         out = {}
         for key in self.keys:
-            data = self.store.windows(key, rows, self.length)
+            data = self.data[key][rows[:, None] + np.arange(self.length)[None, :]]
             name = key.split("/")[-1]
             if name == "wrench":                          # (B, L, 4, 6) → (B, 4L, 6): the 120 Hz stream
                 data = data.reshape(size, -1, 6)

@@ -35,9 +35,10 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     length = wm_cfg["horizon"] + wm_cfg["offset"]
     keys = window_streams(condition)
     rank, _ = rank_and_world()
-    train_windows = WindowSampler(store, "train", length, keys, cfg["seed"] + 7919 * rank)
+    budget = cfg["memory_gb"]
+    train_windows = WindowSampler(store, "train", length, keys, cfg["seed"] + 7919 * rank, budget, cfg["batch"])
     valid_split = "valid" if len(store.split("valid")) else "train"
-    valid_windows = WindowSampler(store, valid_split, length, keys, cfg["seed"] + 1)
+    valid_windows = WindowSampler(store, valid_split, length, keys, cfg["seed"] + 1, budget, cfg["batch"])
     state_dim = int(store.file["frames/obs/state"].shape[1])
     model = TacForceWM(wm_cfg, condition, state_dim)
     run = Run(out)
