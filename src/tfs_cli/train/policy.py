@@ -19,8 +19,8 @@ from tfs_cli.inputs import action_frame
 from tfs_cli.methods.registry import get_method
 from tfs_cli.metrics import action_error
 from tfs_cli.nets.normalize import compute_stats
-from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, train
 from tfs_cli.train.blocks import read_rows
+from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, train
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
 from tfs_cli.workspace import CONFIG, MODEL, WM
