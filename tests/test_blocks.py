@@ -29,19 +29,16 @@ def test_blocks_deal_every_episode_once_per_cycle_and_fit_the_budget(store):
     episodes = np.arange(len(store.episodes["length"]))
     lengths = store.episodes["length"]
     keys = [f"frames/{k}" for k in KEYS]
-    loaded = []
-    blocks = EpisodeBlocks(store, episodes, keys, budget_for(store, int(lengths.max()) * 2, keys), 0, 100,
-                           loaded.append)
+    blocks = EpisodeBlocks(store, episodes, keys, budget_for(store, int(lengths.max()) * 2, keys), 0, 100)
     assert blocks.blocked and blocks.count >= 3
     for cycle in (0, 1):
         dealt = np.concatenate(blocks.blocks(cycle))
         assert sorted(dealt) == list(episodes)                              # each episode once per dealing
         assert all(lengths[b].sum() <= 2 * blocks.capacity for b in blocks.blocks(cycle))
     assert [list(b) for b in blocks.blocks(0)] != [list(b) for b in blocks.blocks(1)]   # a new dealing each cycle
-    for k in range(0, 3 * blocks.batches_per_block):
-        blocks.load(k)
-    assert len(loaded) == 3                                                  # a block is read once per its batches
-    whole = EpisodeBlocks(store, episodes, keys, 100.0, 0, 100, loaded.append)
+    names = {blocks.block(k)[0] for k in range(0, 3 * blocks.batches_per_block)}
+    assert len(names) == 3                                                   # a block serves `batches_per_block`
+    whole = EpisodeBlocks(store, episodes, keys, 100.0, 0, 100)
     assert not whole.blocked and whole.count == 1
 
 

@@ -98,10 +98,10 @@ def main() -> None:
     jump = max(1, per_block // 4)                    # batch indices k·jump: a new block every ~4 steps
     reads, gathers, steps = [first_block], [], []
     for k in range(args.steps):
-        start, current = time.perf_counter(), sampler.blocks.current
+        start, current = time.perf_counter(), sampler.current
         batch = sampler.batch(k * jump, cfg["batch"])
         loaded = time.perf_counter()
-        (reads if sampler.blocks.current != current else gathers).append(loaded - start)
+        (reads if sampler.current != current else gathers).append(loaded - start)
         loss, _ = model.loss(batch, cfg["lambda_dyn"], cfg["lambda_sig"], cfg["slices"], torch.Generator().manual_seed(k))
         optimizer.zero_grad()
         loss.backward()

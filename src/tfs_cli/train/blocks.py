@@ -13,8 +13,6 @@ spread over its batches (docs/performance.md measures the loader against the tra
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 
 from tfs_cli.data.store import TrainingStore
@@ -44,16 +42,16 @@ def read_rows(dataset, rows: np.ndarray) -> np.ndarray:
 
 
 class EpisodeBlocks:
-    """The blocks of `episodes` (store indices) whose `keys` streams fit the budget. `load(k)` puts the
-    block batch k is drawn from in memory — calling `fill(episodes)` (sorted store indices) when the
-    block changes — and returns its episodes."""
+    """The blocks of `episodes` (store indices) whose `keys` streams fit the budget; `block(k)` names
+    the block batch k is drawn from and its episodes, for the sampler to put in memory when the name
+    changes."""
 
     def __init__(self, store: TrainingStore, episodes: np.ndarray, keys: list[str], budget_gb: float, seed: int,
-                 frames_per_batch: int, fill: Callable[[np.ndarray], None]):
+                 frames_per_batch: int):
         self.episodes = np.asarray(episodes)
         self.lengths = store.episodes["length"][self.episodes].astype(np.int64)
         self.per_frame = max(1, stream_bytes_per_frame(store, keys))
-        self.seed, self.fill, self.current = seed, fill, None
+        self.seed = seed
         self.blocked = bool(self.lengths.sum() * self.per_frame > budget_gb * GB)
         half = int(budget_gb * GB / 2 // self.per_frame) if self.blocked else int(self.lengths.sum())
         self.capacity = max(int(self.lengths.max()), half)                        # frames per block
@@ -75,11 +73,25 @@ class EpisodeBlocks:
             self._cycles = {cycle: [np.sort(self.episodes[part]) for part in np.array_split(order, self.count)]}
         return self._cycles[cycle]
 
-    def load(self, batch: int) -> np.ndarray:
-        """The episodes batch `batch` is drawn from, put in memory."""
+    def block(self, batch: int) -> tuple[tuple[int, int], np.ndarray]:
+        """((dealing, block), sorted episodes) of the block batch `batch` is drawn from."""
         cycle, j = divmod(batch // self.batches_per_block, self.count) if self.blocked else (0, 0)
-        episodes = self.blocks(cycle)[j]
-        if (cycle, j) != self.current:
-            self.fill(episodes)
-            self.current = (cycle, j)
-        return episodes
+        return (cycle, j), self.blocks(cycle)[j]
+
+
+class BlockSampler:
+    """What both samplers share: the block of episodes a batch is drawn from, held in memory by the
+    subclass's `_fill(episodes)`."""
+
+    blocks: EpisodeBlocks
+    current: tuple[int, int] | None = None
+
+    def use_block(self, index: int) -> None:
+        """Hold the block batch `index` is drawn from in memory."""
+        key, episodes = self.blocks.block(index)
+        if key != self.current:
+            self._fill(episodes)
+            self.current = key
+
+    def _fill(self, episodes: np.ndarray) -> None:
+        raise NotImplementedError

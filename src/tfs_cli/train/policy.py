@@ -124,8 +124,8 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
         train_windows = PolicySampler(store, train_episodes, model.spec, cfg["seed"] + 7919 * rank, budget, cfg["batch"])
         valid_windows = PolicySampler(store, valid_episodes, model.spec, cfg["seed"] + 1, budget, cfg["batch"])
     except KeyError as exc:
+        store.close()
         raise TfsError(f"{store_path} lacks {exc.args[0]}: collect with RGB or rebuild the store") from None
-    store.close()
     if not resume:
         model.fit_data(train_windows)
     dev = pick_device(device)
@@ -143,5 +143,8 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     def validate() -> dict:
         return action_error(ema.module, valid_windows, cfg["val_batches"], cfg["batch"], dev, 4242)
 
-    train(model, step_loss, validate, cfg, Run(out), config, resume, dev, on_step, ema)
-    return validate(), ema.module
+    try:                                   # the samplers read the store's next blocks above the memory budget
+        train(model, step_loss, validate, cfg, Run(out), config, resume, dev, on_step, ema)
+        return validate(), ema.module
+    finally:
+        store.close()

@@ -10,10 +10,10 @@ import torch
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.inputs import InputSpec, batch_layout, causal_wrench, chunk_rows, history_rows
 from tfs_cli.sim.actions import relative_actions, rotation_from_6d, tcp_pose
-from tfs_cli.train.blocks import EpisodeBlocks, read_rows
+from tfs_cli.train.blocks import BlockSampler, EpisodeBlocks, read_rows
 
 
-class PolicySampler:
+class PolicySampler(BlockSampler):
     """Random training samples (frame t of a random episode, uniform over frames) from `episodes`
     of a store; the episodes' rows are copied into memory — all at once, or in blocks of episodes
     when they exceed `budget_gb` (`tfs_cli.train.blocks`; `batch_size` sizes a block's share of
@@ -39,8 +39,8 @@ class PolicySampler:
                 raise KeyError(key)
         self.data: dict[str, np.ndarray] = {}
         self.blocks = EpisodeBlocks(store, np.asarray(episodes), list(dict.fromkeys(self.keys.values())), budget_gb,
-                                    seed, batch_size, self._fill)
-        self.blocks.load(0)
+                                    seed, batch_size)
+        self.use_block(0)
 
     def _fill(self, episodes: np.ndarray) -> None:
         """Copy the rows of `episodes` (sorted store indices) into memory."""
@@ -73,7 +73,7 @@ class PolicySampler:
         return {k: torch.from_numpy(np.ascontiguousarray(batch_layout(k, v))) for k, v in out.items()}
 
     def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:
-        self.blocks.load(index)
+        self.use_block(index)
         rng = np.random.default_rng([self.seed, index])
         return self.rows_batch(rng.integers(self.frames, size=size))
 

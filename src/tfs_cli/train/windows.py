@@ -6,10 +6,10 @@ import numpy as np
 import torch
 
 from tfs_cli.data.store import TrainingStore
-from tfs_cli.train.blocks import EpisodeBlocks, read_rows
+from tfs_cli.train.blocks import BlockSampler, EpisodeBlocks, read_rows
 
 
-class WindowSampler:
+class WindowSampler(BlockSampler):
     """Random windows of `length` frames from one split; batch k is a function of (seed, k) only,
     so a resumed run draws exactly the batches the uninterrupted one would have. The streams are
     read into memory whole, or in blocks of episodes when they exceed `budget_gb`
@@ -25,8 +25,8 @@ class WindowSampler:
             raise ValueError(f"no {split} episode has {length} frames")
         self.data: dict[str, np.ndarray] = {}
         self.blocks = EpisodeBlocks(store, episodes, [f"frames/{k}" for k in self.keys], budget_gb, seed,
-                                    batch_size * length, self._fill)
-        self.blocks.load(0)
+                                    batch_size * length)
+        self.use_block(0)
 
     def _fill(self, episodes: np.ndarray) -> None:
         """Put `episodes` in memory: the whole streams (one block) or the block's rows."""
@@ -42,7 +42,7 @@ class WindowSampler:
         self.data = {key: read_rows(self.store.dataset(f"frames/{key}"), rows) for key in self.keys}
 
     def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:
-        self.blocks.load(index)
+        self.use_block(index)
         rng = np.random.default_rng([self.seed, index])
         pick = rng.integers(len(self.starts), size=size)
         rows = self.starts[pick] + (rng.random(size) * self.spans[pick]).astype(np.int64)

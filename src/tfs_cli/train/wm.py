@@ -54,9 +54,11 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     def validate() -> dict:
         return forecast_metrics(model, valid_windows, cfg["val_batches"], cfg["batch"], dev)
 
-    train(model, step_loss, validate, cfg, run, config, resume, dev, on_step)
-    final = validate()
-    store.close()
+    try:
+        train(model, step_loss, validate, cfg, run, config, resume, dev, on_step)
+        final = validate()
+    finally:
+        store.close()
     if condition in ("wrench", "none") and rank == 0:
         write_latents(model.cpu(), store_path, out / LATENTS, checkpoint_hash(out))
     return final, model
