@@ -6,7 +6,8 @@ plan trains (`tfs_cli.train.throughput`), and one expert episode of every task w
 
   train[job]      step_s, validation_s (job: a method or `wm:<condition>`), sample_s (one chunk for
                   a bench batch: a policy's re-planning), latents_s (a world model's latents per frame)
-  episode[task]   frames and seconds of one expert episode: collect's rate and the bench's sim rate
+  episode[task]   frames, seconds (simulated and written, collect's rate) and sim_seconds (the
+                  bench's sim rate) of one expert episode with the camera
 
 The cache (`runs/pipeline_calibration.json`) is keyed by everything the rates depend on: the
 preset's sizes, the machine, torch and tfs; another key measures again. Stage times the pipeline
@@ -29,6 +30,7 @@ from tfs_cli.vocabulary import REFERENCES
 
 CALIBRATION = "pipeline_calibration.json"
 SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
+VERSION = 2                 # of what the calibration measures: another version measures again
 
 
 def training_jobs(pipe: dict) -> list[str]:
@@ -43,7 +45,7 @@ def calibration_key(cfg: dict) -> str:
 
     import tfs_cli
 
-    facts = {"preset": {k: cfg[k] for k in SECTIONS}, "machine": [platform.machine(), platform.processor(),
+    facts = {"version": VERSION, "preset": {k: cfg[k] for k in SECTIONS}, "machine": [platform.machine(), platform.processor(),
              os.cpu_count(), _cpu_model()], "torch": torch.__version__, "tfs": tfs_cli.__version__}
     return "sha256:" + hashlib.sha256(json.dumps(facts, sort_keys=True, default=str).encode()).hexdigest()
 
@@ -69,12 +71,19 @@ def _measure(task: tuple[str, str, dict]) -> tuple[str, str, dict]:
 
         return kind, name, measure_job(cfg, name)
     os.environ.setdefault("MUJOCO_GL", "egl")
+    import tempfile
+
+    from tfs_cli.data.episode import write_episode
     from tfs_cli.sim.episode import Recorder
 
     recorder = Recorder(load_task_spec(name), cfg["sim"], rgb=True)
     start = time.perf_counter()
     episode = recorder.record(0)
-    return kind, name, {"frames": int(episode.frames), "seconds": time.perf_counter() - start}
+    simulated = time.perf_counter()
+    with tempfile.TemporaryDirectory() as folder:            # collect also compresses and writes it
+        write_episode(Path(folder) / "episode.h5", episode)
+    return kind, name, {"frames": int(episode.frames), "seconds": time.perf_counter() - start,
+                        "sim_seconds": simulated - start}
 
 
 def calibrate(cfg: dict, workers: int, progress=None) -> dict:

@@ -146,7 +146,7 @@ def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trial
     for method, setting in cells:
         episode = rates["episode"][setting]
         frames = episode["frames"] if method == EXPERT else load_task_spec(setting)["horizon_s"] * frame_hz
-        trial = frames * episode["seconds"] / episode["frames"]
+        trial = frames * episode.get("sim_seconds", episode["seconds"]) / episode["frames"]
         model = rates["train"].get(method)
         if model is not None:
             trial += frames / execute * model["sample_s"] / batch
