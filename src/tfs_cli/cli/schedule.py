@@ -11,7 +11,6 @@ runs/logs/), and the live table shows each running job's step, rate and time lef
 
 from __future__ import annotations
 
-import json
 import multiprocessing
 import os
 import signal
@@ -23,9 +22,8 @@ from pathlib import Path
 from rich.live import Live
 from rich.table import Table
 
-from tfs_cli.cli.stages import WORKSPACE, Stage
+from tfs_cli.cli.stages import WORKSPACE, Stage, done_steps
 from tfs_cli.errors import TfsError, first_line
-from tfs_cli.workspace import METRICS
 
 STAGE_LOG = "stage.log"
 
@@ -91,16 +89,7 @@ def log_path(stage: Stage) -> Path:
 
 
 def _step(stage: Stage) -> int:
-    metrics = stage.run / METRICS if stage.run is not None else None
-    if metrics is None or not metrics.exists():
-        return 0
-    try:
-        with metrics.open("rb") as f:
-            f.seek(max(0, metrics.stat().st_size - 4096))
-            lines = [line for line in f.read().decode(errors="replace").splitlines() if line.strip()]
-        return int(json.loads(lines[-1])["step"]) if lines else 0
-    except (OSError, ValueError, KeyError):
-        return 0
+    return done_steps(stage.run)
 
 
 def _table(running: dict, done: int, total: int) -> Table:

@@ -85,12 +85,22 @@ def _dataset_complete(folder: Path, episodes: int) -> bool:
     return sum(e.success for e in Manifest.load(folder).episodes) >= episodes
 
 
+def done_steps(folder: Path | None) -> int:
+    """The last step a run folder's metrics.jsonl logged (0 without one); reads only the file's tail."""
+    metrics = folder / METRICS if folder is not None else None
+    if metrics is None or not metrics.exists():
+        return 0
+    try:
+        with metrics.open("rb") as f:
+            f.seek(max(0, metrics.stat().st_size - 4096))
+            lines = [line for line in f.read().decode(errors="replace").splitlines() if line.strip()]
+        return int(json.loads(lines[-1])["step"]) if lines else 0
+    except (OSError, ValueError, KeyError):
+        return 0
+
+
 def _run_complete(folder: Path, steps: int) -> bool:
-    metrics = folder / METRICS
-    if not (folder / MODEL).exists() or not metrics.exists():
-        return False
-    lines = metrics.read_text().splitlines()
-    return bool(lines) and json.loads(lines[-1])["step"] >= steps
+    return (folder / MODEL).exists() and done_steps(folder) >= steps
 
 
 def _trials_recorded(folder: Path) -> int:
@@ -119,14 +129,6 @@ def measured_times(path: Path = WORKSPACE.stage_times) -> dict[str, float]:
                 entry = json.loads(line)
                 totals[entry["stage"]] = totals.get(entry["stage"], 0.0) + float(entry["wall_s"])
     return totals
-
-
-def _done_steps(folder: Path) -> int:
-    metrics = folder / METRICS
-    if not metrics.exists():
-        return 0
-    lines = [line for line in metrics.read_text().splitlines() if line.strip()]
-    return int(json.loads(lines[-1])["step"]) if lines else 0
 
 
 def _training_s(rates: dict, steps: int, done: int, val_every: int, start_s: float) -> float:
@@ -182,7 +184,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
     for condition in pipe["wm_conditions"]:
         folder, job = ws.wm_run(condition), rates["train"][f"wm:{condition}"]
         steps = wm_cfg["steps"]
-        estimate = _training_s(job, steps, _done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
+        estimate = _training_s(job, steps, done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
         if condition in (WRENCH, "none"):
             estimate += frames * job["latents_s"]
         train_name = f"train wm ({condition})"
@@ -202,7 +204,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             estimate, done, needs = fixed["job_start_s"] + fixed["reference_s"], (folder / MODEL).exists(), ()
         else:
             condition = get_method(method).wm_condition
-            estimate = _training_s(rates["train"][method], steps, _done_steps(folder), policy_cfg["val_every"],
+            estimate = _training_s(rates["train"][method], steps, done_steps(folder), policy_cfg["val_every"],
                                    fixed["job_start_s"])
             done, needs = _run_complete(folder, steps), (f"train wm ({condition})",) if condition else ()
         stages.append(Stage(f"train policy {method} {setting}", Command("train policy", train_policy, {
