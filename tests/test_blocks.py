@@ -10,7 +10,7 @@ from tfs_cli.train.blocks import GB, EpisodeBlocks, stream_bytes_per_frame
 from tfs_cli.train.sampler import PolicySampler
 from tfs_cli.train.windows import WindowSampler
 
-KEYS = ["obs/tactile", "obs/wrench", "obs/state"]
+KEYS = ["frames/obs/tactile", "frames/obs/wrench", "frames/obs/state"]
 
 
 @pytest.fixture()
@@ -28,7 +28,7 @@ def budget_for(store: TrainingStore, frames: int, keys: list[str]) -> float:
 def test_blocks_deal_every_episode_once_per_cycle_and_fit_the_budget(store):
     episodes = np.arange(len(store.episodes["length"]))
     lengths = store.episodes["length"]
-    keys = [f"frames/{k}" for k in KEYS]
+    keys = KEYS
     blocks = EpisodeBlocks(store, episodes, keys, budget_for(store, int(lengths.max()) * 2, keys), 0, 100)
     assert blocks.blocked and blocks.count >= 3
     for cycle in (0, 1):
@@ -43,14 +43,14 @@ def test_blocks_deal_every_episode_once_per_cycle_and_fit_the_budget(store):
 
 
 def test_a_blocked_window_sampler_draws_the_stores_own_windows_deterministically(store):
-    budget = budget_for(store, 2 * int(store.episodes["length"].max()), [f"frames/{k}" for k in KEYS])
+    budget = budget_for(store, 2 * int(store.episodes["length"].max()), KEYS)
     length = 6
     sampler = WindowSampler(store, "train", length, KEYS, seed=3, budget_gb=budget, batch_size=4)
     assert sampler.blocks.blocked
     held = sum(a.nbytes for a in sampler.data.values())
     assert held <= budget * GB / 2 + store.episodes["length"].max() * stream_bytes_per_frame(
-        store, [f"frames/{k}" for k in KEYS])
-    tactile = store.load("obs/tactile")
+        store, KEYS)
+    tactile = store.dataset("frames/obs/tactile")[()]
     index = {tactile[r].tobytes(): r for r in range(len(tactile))}
     starts, ends = store.episodes["start"], store.episodes["start"] + store.episodes["length"]
     for k in (0, sampler.blocks.batches_per_block * 2 + 1):
@@ -75,6 +75,6 @@ def test_a_policy_sampler_under_the_budget_is_unchanged_and_above_it_reads_block
     assert blocked.frames < whole.frames
     batch = blocked.batch(0, 8)
     assert batch["tactile"].shape == (8, 1, 2, 35, 20, 3) and batch["action"].shape == (8, 4, 7)
-    tactile = store.load("obs/tactile")
+    tactile = store.dataset("frames/obs/tactile")[()]
     rows = {tactile[r].tobytes() for r in range(len(tactile))}
     assert all(frame.tobytes() in rows for frame in batch["tactile"][:, 0].numpy())

@@ -57,8 +57,9 @@ def test_stage_times_sum_over_invocations(tmp_path):
     assert measured_times(log) == {}
     record_stage_time("train wm (wrench)", "interrupted", 120.0, log)
     record_stage_time("train wm (wrench)", "ran", 30.5, log)
-    record_stage_time("bench", "ran", 10.0, log)
+    record_stage_time("bench", "ran", 10.0, log, estimate_s=12.5)
     assert measured_times(log) == {"train wm (wrench)": 150.5, "bench": 10.0}
+    assert json.loads(log.read_text().splitlines()[-1])["estimate_s"] == 12.5
     assert [json.loads(line)["status"] for line in log.read_text().splitlines()] == ["interrupted", "ran", "ran"]
 
 
@@ -72,6 +73,14 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
         cfg["pipeline"]["estimate"]["job_start_s"] + steps * 0.2 + (steps // cfg["train_policy"]["val_every"] + 1) * 1.0)
     assert by_name["train policy tacforesight wiping"].needs == ("train wm (wrench)",)
     assert by_name["train policy no_force_condition wiping"].needs == ("train wm (none)",)
+    for condition in ("none", "state", "rgb"):                 # on the wrench model's frozen tokenizer
+        stage = by_name[f"train wm ({condition})"]
+        assert stage.needs == ("train wm (wrench)",) and stage.command.arguments["tokenizer"] == Path("runs/wm/default")
+        assert "--tokenizer runs/wm/default" in stage.command.line()
+    assert by_name["train wm (wrench)"].command.arguments["tokenizer"] is None
+    apart = {s.name: s for s in plan_stages("cpu", load_preset("cpu", ["pipeline.shared_tokenizer=false"]),
+                                             fake_rates(load_preset("cpu", ["pipeline.shared_tokenizer=false"])))}
+    assert apart["train wm (none)"].needs == () and apart["train wm (none)"].command.arguments["tokenizer"] is None
     assert by_name["train policy dp wiping"].needs == () and by_name["bench"].parallel is False
     assert {"train policy mean wiping", "train policy replay wiping"} <= set(by_name)      # the reference rows
     assert "train policy zero wiping" not in by_name and "zero" in by_name["bench"].command.arguments["methods"]
@@ -128,5 +137,8 @@ def test_the_calibration_is_cached_per_preset_and_measures_each_job(tmp_path, mo
     assert load_or_calibrate(cfg, tmp_path, 2) == load_or_calibrate(cfg, tmp_path, 2) and len(calls) == 1
     load_or_calibrate(load_preset("quick", ["train_policy.batch=8"]), tmp_path, 2)
     assert len(calls) == 2                                 # other sizes, other rates
+    assert "wm:none:shared" in training_jobs(cfg["pipeline"]) and "wm:wrench" in training_jobs(cfg["pipeline"])
     wm, policy = measure_job(cfg, "wm:wrench", steps=1), measure_job(cfg, "dp", steps=1)
     assert wm["step_s"] > 0 and wm["latents_s"] > 0 and policy["sample_s"] > 0 and policy["validation_s"] > 0
+    shared = measure_job(cfg, "wm:none:shared", steps=1)      # no tokenizer in the step: a fraction of it
+    assert 0 < shared["step_s"] < wm["step_s"] / 3

@@ -54,16 +54,6 @@ def test_statistics_cover_the_train_split_only(datasets, tmp_path):
     assert np.all(stats["q01"] <= stats["mean"]) and np.all(stats["mean"] <= stats["q99"])
 
 
-def test_windows_gather_consecutive_frames(datasets, tmp_path):
-    out = tmp_path / "store.h5"
-    build_store(datasets, out)
-    store = TrainingStore(out)
-    rows = np.array([0, 30, 100])
-    windows = store.windows("obs/tactile", rows, 8)
-    assert windows.shape == (3, 8, 2, 35, 20, 3)
-    np.testing.assert_array_equal(windows[1, 3], store.load("obs/tactile")[33])
-
-
 def test_convert_cli_errors_are_one_line(tmp_path, capsys):
     code, _, err = run(capsys, "convert", str(tmp_path), "--to", "parquet", "--out", str(tmp_path / "x.h5"))
     assert code == 2 and "unknown format" in err

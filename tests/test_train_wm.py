@@ -147,3 +147,27 @@ def test_a_model_that_copies_the_present_has_zero_skill(store):
     assert copying["copy_mse"] > 0 and copying["mse"] == pytest.approx(copying["copy_mse"], rel=1e-6)
     assert abs(copying["skill"]) < 1e-6
     assert untrained["skill"] < 0                      # an untrained head is worse than copying
+
+
+def test_a_condition_on_a_shared_tokenizer_keeps_it_and_learns(store, tmp_path, capsys):
+    """`--tokenizer RUN`: the state-conditioned run keeps RUN's tokenizer bit for bit in its checkpoint,
+    trains on RUN's cached latents without SIGReg and its forecast error falls; `tfs eval wm` reads it on
+    the tactile frames; a preset of other sizes is refused with one line."""
+    from tfs_cli.evaluate.wm import eval_wm
+
+    source = tmp_path / "wrench"
+    train_wm(store, preset(steps=20), "wrench", source)
+    final, model = train_wm(store, preset(steps=60), "state", tmp_path / "state", tokenizer=source)
+    tokenizer = load_wm(source).tokenizer.state_dict()
+    for key, value in model.tokenizer.state_dict().items():
+        assert torch.equal(value, tokenizer[key]), key
+    saved = load_wm(tmp_path / "state").tokenizer.state_dict()
+    assert all(torch.equal(saved[k], tokenizer[k]) for k in tokenizer)
+    logged = [json.loads(line) for line in (tmp_path / "state" / "metrics.jsonl").read_text().splitlines()]
+    assert final["rel_mse"] < logged[0]["val_rel_mse"]
+    assert all(r.get("sigreg", 0.0) == 0.0 for r in logged)
+    evaluated = eval_wm(tmp_path / "state", store, "valid", batches=2, size=4)
+    assert evaluated["condition"] == "state" and np.isfinite(evaluated["mse"])
+    code, _, err = run(capsys, "train", "wm", "--data", str(store), "--preset", "test", "--condition", "none",
+                       "--tokenizer", str(source), "--set", "wm.dim=16", "--out", str(tmp_path / "other"))
+    assert code == 2 and "differs from this preset's" in err and "Traceback" not in err

@@ -28,6 +28,7 @@ from tfs_cli.data.store import STORE_SCHEMA, TrainingStore
 from tfs_cli.nets.wm import TacForceWM
 from tfs_cli.train.blocks import GB
 from tfs_cli.train.windows import WindowSampler
+from tfs_cli.train.wm import window_streams
 
 FRAMES = 450                     # frames per synthetic episode (15 s at 30 Hz)
 
@@ -85,11 +86,11 @@ def main() -> None:
     preset = load_preset("cpu", [f"train_wm.memory_gb={args.budget_gb}"])
     wm_cfg, cfg = preset["wm"], preset["train_wm"]
     store = TrainingStore(path)
-    streams = sum(store.file[f"frames/{k}"].nbytes for k in ("obs/tactile", "obs/wrench", "obs/state")) / GB
+    streams = sum(store.file[k].nbytes for k in window_streams("wrench")) / GB
     before = peak_gb()
     length = wm_cfg["horizon"] + wm_cfg["offset"]
     start = time.perf_counter()
-    sampler = WindowSampler(store, "train", length, ["obs/tactile", "obs/wrench", "obs/state"], 0,
+    sampler = WindowSampler(store, "train", length, window_streams("wrench"), 0,
                             cfg["memory_gb"], cfg["batch"])
     first_block = time.perf_counter() - start
     model = TacForceWM(wm_cfg)

@@ -16,6 +16,7 @@ from tfs_cli.config import load_preset
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.nets.wm import TacForceWM
 from tfs_cli.train.windows import WindowSampler
+from tfs_cli.train.wm import window_streams
 
 
 def main() -> None:
@@ -28,7 +29,7 @@ def main() -> None:
     wm_cfg, cfg = preset["wm"], preset["train_wm"]
     store = TrainingStore(args.store)
     sampler = WindowSampler(store, "train", wm_cfg["horizon"] + wm_cfg["offset"],
-                            ["obs/tactile", "obs/wrench", "obs/state"], 0)
+                            window_streams("wrench"), 0)
     model = TacForceWM(wm_cfg)
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg["lr"])
     loads, steps = [], []

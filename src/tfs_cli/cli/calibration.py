@@ -4,7 +4,8 @@ A short calibration (about a minute on two cores) runs, two at a time on one thr
 the pipeline runs its trainings — a few training steps and one validation pass of every model the
 plan trains (`tfs_cli.train.throughput`), and one expert episode of every task with the camera:
 
-  train[job]      step_s, validation_s (job: a method or `wm:<condition>`), sample_s (one chunk for
+  train[job]      step_s, validation_s (job: a method, `wm:<condition>` or `wm:<condition>:shared`,
+                  a condition trained on the wrench model's frozen tokenizer), sample_s (one chunk for
                   a bench batch: a policy's re-planning), latents_s (a world model's latents per frame)
   episode[task]   frames, seconds (simulated and written, collect's rate) and sim_seconds (the
                   bench's sim rate) of one expert episode with the camera
@@ -26,17 +27,27 @@ from pathlib import Path
 
 from tfs_cli.atomic import write_json
 from tfs_cli.sim.tasks.spec import load_task_spec
-from tfs_cli.vocabulary import REFERENCES
+from tfs_cli.vocabulary import REFERENCES, WRENCH
 
 CALIBRATION = "pipeline_calibration.json"
 SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
-VERSION = 2                 # of what the calibration measures: another version measures again
+VERSION = 3                 # of what the calibration measures: another version measures again
+
+
+def shares_tokenizer(pipe: dict, condition: str) -> bool:
+    """Whether the plan trains `condition`'s world model on the wrench model's frozen tokenizer."""
+    return pipe["shared_tokenizer"] and condition != WRENCH and WRENCH in pipe["wm_conditions"]
+
+
+def wm_job(pipe: dict, condition: str) -> str:
+    """The calibration job of `condition`'s world model in the plan."""
+    return f"wm:{condition}" + (":shared" if shares_tokenizer(pipe, condition) else "")
 
 
 def training_jobs(pipe: dict) -> list[str]:
-    """Every model kind the plan trains: `wm:<condition>` and each learned method or ablation."""
+    """Every model kind the plan trains: its world models (`wm_job`) and each learned method or ablation."""
     methods = [m for m in [*pipe["methods"], *pipe["ablations"]] if m not in REFERENCES]
-    return [f"wm:{c}" for c in pipe["wm_conditions"]] + list(dict.fromkeys(methods))
+    return [wm_job(pipe, c) for c in pipe["wm_conditions"]] + list(dict.fromkeys(methods))
 
 
 def calibration_key(cfg: dict) -> str:
@@ -45,7 +56,8 @@ def calibration_key(cfg: dict) -> str:
 
     import tfs_cli
 
-    facts = {"version": VERSION, "preset": {k: cfg[k] for k in SECTIONS}, "machine": [platform.machine(), platform.processor(),
+    facts = {"version": VERSION, "preset": {k: cfg[k] for k in SECTIONS}, "jobs": training_jobs(cfg["pipeline"]),
+             "machine": [platform.machine(), platform.processor(),
              os.cpu_count(), _cpu_model()], "torch": torch.__version__, "tfs": tfs_cli.__version__}
     return "sha256:" + hashlib.sha256(json.dumps(facts, sort_keys=True, default=str).encode()).hexdigest()
 

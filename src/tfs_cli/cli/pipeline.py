@@ -58,7 +58,7 @@ def pipeline(
     ran: dict[str, float] = {}
 
     def finished_stage(stage, status: str, seconds: float) -> None:
-        record_stage_time(stage.name, status, seconds)
+        record_stage_time(stage.name, status, seconds, estimate_s=estimates.get(stage.name))
         if status == "ran":
             ran[stage.name] = seconds
 

@@ -24,6 +24,7 @@ from typer.utils import get_params_from_function
 
 from tfs_cli.bench.plan import plan_cells
 from tfs_cli.cli.bench import bench
+from tfs_cli.cli.calibration import shares_tokenizer, wm_job
 from tfs_cli.cli.collect import collect
 from tfs_cli.cli.convert import convert
 from tfs_cli.cli.data import validate
@@ -112,11 +113,16 @@ def _resume(folder: Path, steps: int) -> bool:
     return (folder / STATE).exists() and not _run_complete(folder, steps)
 
 
-def record_stage_time(name: str, status: str, seconds: float, path: Path = WORKSPACE.stage_times) -> None:
-    """Append one stage run (status `ran`, `failed` or `interrupted`, wall seconds) to the log."""
+def record_stage_time(name: str, status: str, seconds: float, path: Path = WORKSPACE.stage_times,
+                      estimate_s: float | None = None) -> None:
+    """Append one stage run (status `ran`, `failed` or `interrupted`, wall seconds, and the seconds the
+    plan estimated for what was left of it when it started) to the log."""
     path.parent.mkdir(parents=True, exist_ok=True)
+    entry = {"stage": name, "status": status, "wall_s": round(seconds, 3)}
+    if estimate_s is not None:
+        entry["estimate_s"] = round(estimate_s, 3)
     with path.open("a") as log:
-        log.write(json.dumps({"stage": name, "status": status, "wall_s": round(seconds, 3)}) + "\n")
+        log.write(json.dumps(entry) + "\n")
         log.flush()
 
 
@@ -182,15 +188,18 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         "valid_ratio": pipe["valid_ratio"]}), frames * fixed["convert_frame_s"], store.exists()))
     wm_cfg, policy_cfg = cfg["train_wm"], cfg["train_policy"]
     for condition in pipe["wm_conditions"]:
-        folder, job = ws.wm_run(condition), rates["train"][f"wm:{condition}"]
+        folder, job = ws.wm_run(condition), rates["train"][wm_job(pipe, condition)]
         steps = wm_cfg["steps"]
         estimate = _training_s(job, steps, done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
         if condition in (WRENCH, "none"):
             estimate += frames * job["latents_s"]
+        shared = shares_tokenizer(pipe, condition)
         train_name = f"train wm ({condition})"
         stages.append(Stage(train_name, Command("train wm", train_wm, {
-            "data": [store], "condition": condition, "out": folder, "resume": _resume(folder, steps),
-            "preset": preset_name}), estimate, _run_complete(folder, steps), True, (), folder, steps))
+            "data": [store], "condition": condition, "out": folder,
+            "tokenizer": ws.wm_run(WRENCH) if shared else None, "resume": _resume(folder, steps),
+            "preset": preset_name}), estimate, _run_complete(folder, steps), True,
+            (f"train wm ({WRENCH})",) if shared else (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
         stages.append(Stage(f"eval wm ({condition})", Command("eval wm", eval_wm, {
             "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL}), fixed["job_start_s"] + fixed["eval_wm_s"],

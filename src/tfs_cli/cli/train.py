@@ -89,6 +89,9 @@ def train_wm(
     data: TrainingData = None,
     condition: Annotated[str, typer.Option("--condition", help="wrench, state, rgb or none.")] = "wrench",
     out: Annotated[Path, typer.Option("--out", help="Run folder.")] = WORKSPACE.wm_run(WRENCH),
+    tokenizer: Annotated[Path | None, typer.Option(
+        "--tokenizer", help="A world-model run whose tokenizer this run takes, frozen (it trains the condition "
+        "encoder and the predictor on that run's latents): how the Table II conditions share one latent space.")] = None,
     resume: Resume = False,
     device: Device = "auto",
     preset: Preset = "cpu",
@@ -103,6 +106,8 @@ def train_wm(
     device = _init_distributed(device)
     if (out / MODEL).exists() and not resume:
         raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
+    if tokenizer is not None and not (tokenizer / MODEL).exists():
+        raise TfsError(f"--tokenizer {tokenizer} holds no trained world model: train it first with `tfs train wm`")
     store = _store(data, out)
     steps = cfg["train_wm"]["steps"]
     columns = (TextColumn("[bold]training"), BarColumn(), MofNCompleteColumn(),
@@ -117,7 +122,7 @@ def train_wm(
                 fields["val"] = f"{parts['val_rel_mse']:.3f}"
             bar.update(task, completed=step, **fields)
 
-        final, _ = run_training(store, cfg, condition, out, resume, on_step, device)
+        final, _ = run_training(store, cfg, condition, out, resume, on_step, device, tokenizer)
     Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
 
 

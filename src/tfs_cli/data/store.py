@@ -159,7 +159,7 @@ def _write_stats(store: h5py.File, key: str, parts: np.ndarray, sample: np.ndarr
 
 
 class TrainingStore:
-    """Read side of a store: episode table, splits, statistics, frames (lazily or in memory)."""
+    """Read side of a store: episode table, splits, statistics, frames (read lazily; the samplers copy what they use)."""
 
     def __init__(self, path: Path):
         try:
@@ -173,7 +173,6 @@ class TrainingStore:
         if self.file.attrs.get("schema_version") != STORE_SCHEMA:
             raise TfsError(f"{path} is not a tfs training store of schema {STORE_SCHEMA}")
         self.episodes = {k: self.file[f"episodes/{k}"][()] for k in self.file["episodes"]}
-        self._memory: dict[str, np.ndarray] = {}
         self._attached: dict[str, h5py.File] = {}
 
     def close(self) -> None:
@@ -236,18 +235,6 @@ class TrainingStore:
     def stats(self, key: str) -> dict[str, np.ndarray]:
         return {k: v[()] for k, v in self.file[f"stats/{key}"].items()}
 
-    def load(self, key: str) -> np.ndarray:
-        """The whole stream in memory (cached)."""
-        if key not in self._memory:
-            self._memory[key] = self.file[f"frames/{key}"][()]
-        return self._memory[key]
-
     def episode(self, key: str, index: int) -> np.ndarray:
         start, length = int(self.episodes["start"][index]), int(self.episodes["length"][index])
-        source = self._memory.get(key, self.file[f"frames/{key}"])
-        return source[start: start + length]
-
-    def windows(self, key: str, rows: np.ndarray, length: int) -> np.ndarray:
-        """Frames [r, r + length) of `key` for each global frame row r: (len(rows), length, ...)."""
-        data = self.load(key)
-        return data[rows[:, None] + np.arange(length)[None, :]]
+        return self.file[f"frames/{key}"][start: start + length]

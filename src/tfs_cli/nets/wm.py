@@ -5,6 +5,11 @@ Conditions (the paper's ablation): `wrench` (the force encoder over the chunk's 
 `none` (a learned constant). Loss = MSE(ẑ, z⁺) + λ_dyn·MSE(Δẑ, Δz⁺) + λ_sig·SIGReg(z), with z⁺ the
 latents Δ frames ahead, Δ the first difference along the chunk; no stop-gradient, no EMA target
 (SIGReg keeps the latents from collapsing).
+
+A model may take its tokenizer from another run, frozen (`freeze_tokenizer`): it then trains on the
+latents z that tokenizer wrote (batch["z"]), and its loss has no SIGReg term (nothing it trains
+shapes z). The Table II conditions share the wrench model's tokenizer this way on the `cpu`
+preset, so their forecasts are scored in one latent space (docs/methods.md).
 """
 
 from __future__ import annotations
@@ -54,6 +59,15 @@ class TacForceWM(nn.Module):
             self.constant = nn.Parameter(torch.zeros(1, 1, dim))
         self.predictor = LatentPredictor(dim, pred["layers"], pred["heads"], self.horizon)
 
+    def freeze_tokenizer(self, tokenizer: TactileTokenizer) -> None:
+        """Take `tokenizer`'s weights (another run's, of the same sizes) and stop training them."""
+        self.tokenizer.load_state_dict(tokenizer.state_dict())
+        self.tokenizer.requires_grad_(False)
+
+    @property
+    def tokenizer_frozen(self) -> bool:
+        return not any(p.requires_grad for p in self.tokenizer.parameters())
+
     def encode_condition(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
         """(B, H, dim) conditions for the chunk's frames."""
         h = self.horizon
@@ -63,11 +77,12 @@ class TacForceWM(nn.Module):
             return self.encoder(batch["state"][:, :h])
         if self.condition == "rgb":
             return self.encoder(batch["rgb"][:, :h])
-        return self.constant.expand(len(batch["tactile"]), h, -1)
+        return self.constant.expand(len(batch["z"] if "z" in batch else batch["tactile"]), h, -1)
 
     def forward(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
-        """batch["tactile"] (B, H + Δ, 2, 35, 20, 3) → (predicted ẑ (B, H, D), all latents z (B, H + Δ, D))."""
-        z = self.tokenizer(batch["tactile"])
+        """batch["tactile"] (B, H + Δ, 2, 35, 20, 3), or the tokenizer's latents batch["z"] (B, H + Δ, D)
+        → (predicted ẑ (B, H, D), all latents z (B, H + Δ, D))."""
+        z = batch["z"] if "z" in batch else self.tokenizer(batch["tactile"])
         predicted = self.predictor(z[:, : self.horizon], self.encode_condition(batch))
         return predicted, z
 
@@ -77,8 +92,11 @@ class TacForceWM(nn.Module):
         target = z[:, self.offset: self.offset + self.horizon]
         mse = F.mse_loss(predicted, target)
         dyn = F.mse_loss(predicted.diff(dim=1), target.diff(dim=1))
+        total = mse + lambda_dyn * dyn
+        if self.tokenizer_frozen:
+            return total, {"loss": total.item(), "mse": mse.item(), "dyn": dyn.item(), "sigreg": 0.0}
         sig = torch.stack([sigreg(z[:, t], slices, generator) for t in range(z.shape[1])]).mean()
-        total = mse + lambda_dyn * dyn + lambda_sig * sig
+        total = total + lambda_sig * sig
         return total, {"loss": total.item(), "mse": mse.item(), "dyn": dyn.item(), "sigreg": sig.item()}
 
 

@@ -27,6 +27,19 @@ def rank_and_world() -> tuple[int, int]:
     return 0, 1
 
 
+def rank_zero_first(write):
+    """Run `write` (which may write into the store) on rank 0 while the other data-parallel ranks
+    wait, then on them (it finds the work done); returns its result."""
+    rank, world = rank_and_world()
+    if world == 1:
+        return write()
+    import torch.distributed as dist
+
+    result = write() if rank == 0 else None
+    dist.barrier()
+    return result if rank == 0 else write()
+
+
 def average_gradients(model: torch.nn.Module, world: int) -> None:
     import torch.distributed as dist
 

@@ -20,7 +20,7 @@ from tfs_cli.methods.registry import get_method
 from tfs_cli.metrics import action_error
 from tfs_cli.nets.normalize import compute_stats
 from tfs_cli.train.blocks import read_rows
-from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, train
+from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
 from tfs_cli.workspace import CONFIG, MODEL, WM
@@ -30,19 +30,6 @@ def training_tasks(setting: str) -> list[str]:
     """The task settings a policy for `setting` trains on: perturbation settings add their
     nominal task (nominal plus recovery demonstrations, as in the paper)."""
     return [setting, setting.removesuffix("_p")] if setting.endswith("_p") else [setting]
-
-
-def rank_zero_first(write):
-    """Run `write` (which may write into the store) on rank 0 while the other data-parallel ranks
-    wait, then on them (it finds the work done); returns its result."""
-    rank, world = rank_and_world()
-    if world == 1:
-        return write()
-    import torch.distributed as dist
-
-    result = write() if rank == 0 else None
-    dist.barrier()
-    return result if rank == 0 else write()
 
 
 def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] | None, wm_folder: Path | None,

@@ -71,12 +71,17 @@ class SyntheticRun:
     batch: int
 
 
-def wm_run(preset: dict, condition: str) -> SyntheticRun:
+def wm_run(preset: dict, condition: str, shared: bool = False) -> SyntheticRun:
+    """A world model's step; `shared`: on a frozen tokenizer's cached latents (`tfs train wm --tokenizer`)."""
     wm, cfg = preset["wm"], preset["train_wm"]
     rng, length, size = np.random.default_rng(0), wm["horizon"] + wm["offset"], cfg["batch"]
     model = TacForceWM(wm, condition, STATE_DIM)
-    batch = {"tactile": _normal(rng, (size, length, 2, 35, 20, 3), 0.05), "wrench": _normal(rng, (size, 4 * length, 6)),
-             "state": _normal(rng, (size, length, STATE_DIM))}
+    batch = {"wrench": _normal(rng, (size, 4 * length, 6)), "state": _normal(rng, (size, length, STATE_DIM))}
+    if shared:
+        model.freeze_tokenizer(model.tokenizer)
+        batch["z"] = _normal(rng, (size, length, wm["dim"]))
+    else:
+        batch["tactile"] = _normal(rng, (size, length, 2, 35, 20, 3), 0.05)
     if condition == "rgb":
         side = preset["sim"]["camera"]["width"]
         batch["rgb"] = torch.from_numpy(rng.integers(0, 255, (size, length, side, side, 3), dtype=np.uint8))
@@ -106,8 +111,12 @@ def policy_run(preset: dict, method: str) -> SyntheticRun:
 
 
 def synthetic_run(preset: dict, job: str) -> SyntheticRun:
-    """`job`: a method name, or `wm:<condition>` for the world model."""
-    return wm_run(preset, job.split(":", 1)[1]) if job.startswith("wm:") else policy_run(preset, job)
+    """`job`: a method name, or `wm:<condition>` for the world model (`wm:<condition>:shared` on a frozen
+    tokenizer's latents)."""
+    if not job.startswith("wm:"):
+        return policy_run(preset, job)
+    _, condition, *shared = job.split(":")
+    return wm_run(preset, condition, bool(shared))
 
 
 def step_function(run: SyntheticRun) -> Callable[[], None]:

@@ -13,18 +13,20 @@ class WindowSampler(BlockSampler):
     """Random windows of `length` frames from one split; batch k is a function of (seed, k) only,
     so a resumed run draws exactly the batches the uninterrupted one would have. The streams are
     read into memory whole, or in blocks of episodes when they exceed `budget_gb`
-    (`tfs_cli.train.blocks`; `batch_size` sizes a block's share of batches)."""
+    (`tfs_cli.train.blocks`; `batch_size` sizes a block's share of batches). `keys` are dataset keys of
+    the store or of a file attached to it (`frames/obs/tactile`, `features/wm/<run>/z`); a batch names
+    each by its last part (`tactile`, `z`)."""
 
     def __init__(self, store: TrainingStore, split: str, length: int, keys: list[str], seed: int,
                  budget_gb: float = float("inf"), batch_size: int = 32):
         self.store, self.length, self.seed = store, length, seed
-        self.keys = [k for k in keys if k in store.streams]
+        self.keys = [k for k in keys if k in store]
         episodes = store.split(split)
         episodes = episodes[store.episodes["length"][episodes] >= length]
         if len(episodes) == 0:
             raise ValueError(f"no {split} episode has {length} frames")
         self.data: dict[str, np.ndarray] = {}
-        self.blocks = EpisodeBlocks(store, episodes, [f"frames/{k}" for k in self.keys], budget_gb, seed,
+        self.blocks = EpisodeBlocks(store, episodes, self.keys, budget_gb, seed,
                                     batch_size * length)
         self.use_block(0)
 
@@ -34,12 +36,12 @@ class WindowSampler(BlockSampler):
         self.spans = lengths - self.length + 1
         if not self.blocks.blocked:
             self.starts = starts
-            self.data = {key: self.store.load(key) for key in self.keys}
+            self.data = {key: self.store.dataset(key)[()] for key in self.keys}
             return
         self.data = {}                                   # free the last block before reading the next
         rows = np.concatenate([np.arange(s, s + n) for s, n in zip(starts, lengths, strict=True)])
         self.starts = np.cumsum(lengths) - lengths
-        self.data = {key: read_rows(self.store.dataset(f"frames/{key}"), rows) for key in self.keys}
+        self.data = {key: read_rows(self.store.dataset(key), rows) for key in self.keys}
 
     def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:
         self.use_block(index)

@@ -9,41 +9,55 @@ import numpy as np
 import torch
 
 from tfs_cli.atomic import atomic_path, h5_writer
-from tfs_cli.checkpoints import Run, checkpoint_hash, load_wm
+from tfs_cli.checkpoints import Run, checkpoint_hash, load_wm, read_config
 from tfs_cli.data.store import TrainingStore
+from tfs_cli.errors import TfsError
 from tfs_cli.inputs import causal_wrench
 from tfs_cli.metrics import forecast_metrics
 from tfs_cli.nets.wm import TacForceWM
-from tfs_cli.train.loop import pick_device, rank_and_world, train
+from tfs_cli.train.loop import pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.windows import WindowSampler
 from tfs_cli.workspace import LATENTS
 
-STREAMS = ["obs/tactile", "obs/wrench", "obs/state", "obs/rgb"]
+CONDITION_STREAMS = {"wrench": "frames/obs/wrench", "state": "frames/obs/state", "rgb": "frames/obs/rgb"}
 
 
-def window_streams(condition: str) -> list[str]:
-    """The store streams the windows of a world model conditioned on `condition` hold."""
-    return STREAMS if condition == "rgb" else STREAMS[:3]
+def window_streams(condition: str, latents: str | None = None) -> list[str]:
+    """The store streams the windows of a world model conditioned on `condition` hold: the tactile
+    frames (or `latents`, the key of a frozen tokenizer's z) and the stream its condition encodes."""
+    stream = CONDITION_STREAMS.get(condition)
+    return [latents or "frames/obs/tactile", *([stream] if stream else [])]
 
 
 def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: bool = False,
-             on_step=None, device: str = "auto") -> tuple[dict, TacForceWM]:
-    """Train (or resume) a run; returns the final validation metrics and the trained model."""
+             on_step=None, device: str = "auto", tokenizer: Path | None = None) -> tuple[dict, TacForceWM]:
+    """Train (or resume) a run; returns the final validation metrics and the trained model. With
+    `tokenizer` (a world-model run folder) the run takes that run's tokenizer, frozen, and trains on
+    the latents it wrote of this store (computed first when absent)."""
     wm_cfg, cfg = preset["wm"], preset["train_wm"]
     torch.manual_seed(cfg["seed"])
+    if tokenizer is not None:
+        frozen = shared_tokenizer(tokenizer, wm_cfg)
+        prefix, latents_file = rank_zero_first(lambda: ensure_latents(store_path, tokenizer))
     store = TrainingStore(store_path)
+    state_dim = int(store.file["frames/obs/state"].shape[1])
+    model = TacForceWM(wm_cfg, condition, state_dim)
+    config = {"model": "tacforcewm", "condition": condition, "state_dim": state_dim, "wm": wm_cfg, "train": cfg,
+              "store": str(store_path)}
+    latents = None
+    if tokenizer is not None:
+        model.freeze_tokenizer(frozen)
+        store.attach(prefix, latents_file)
+        latents = f"{prefix}/z"
+        config["tokenizer"] = {"run": str(tokenizer), "checkpoint": checkpoint_hash(tokenizer)}
     length = wm_cfg["horizon"] + wm_cfg["offset"]
-    keys = window_streams(condition)
+    keys = window_streams(condition, latents)
     rank, _ = rank_and_world()
     budget = cfg["memory_gb"]
     train_windows = WindowSampler(store, "train", length, keys, cfg["seed"] + 7919 * rank, budget, cfg["batch"])
     valid_split = "valid" if len(store.split("valid")) else "train"
     valid_windows = WindowSampler(store, valid_split, length, keys, cfg["seed"] + 1, budget, cfg["batch"])
-    state_dim = int(store.file["frames/obs/state"].shape[1])
-    model = TacForceWM(wm_cfg, condition, state_dim)
     run = Run(out)
-    config = {"model": "tacforcewm", "condition": condition, "state_dim": state_dim, "wm": wm_cfg, "train": cfg,
-              "store": str(store_path)}
     dev = pick_device(device)
 
     def step_loss(step: int):
@@ -62,6 +76,16 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     if condition in ("wrench", "none") and rank == 0:
         write_latents(model.cpu(), store_path, out / LATENTS, checkpoint_hash(out))
     return final, model
+
+
+def shared_tokenizer(folder: Path, wm_cfg: dict):
+    """The tokenizer of the world-model run `folder`, checked to have this preset's sizes."""
+    source = load_wm(folder)
+    config = read_config(folder)["wm"]
+    if config["dim"] != wm_cfg["dim"] or config["tokenizer"] != wm_cfg["tokenizer"]:
+        raise TfsError(f"{folder}'s tokenizer (dim {config['dim']}, {config['tokenizer']}) differs from this "
+                       f"preset's (dim {wm_cfg['dim']}, {wm_cfg['tokenizer']}): train it with the same preset")
+    return source.tokenizer
 
 
 @torch.no_grad()
