@@ -137,6 +137,8 @@ def test_the_calibration_is_cached_per_preset_and_measures_each_job(tmp_path, mo
     assert load_or_calibrate(cfg, tmp_path, 2) == load_or_calibrate(cfg, tmp_path, 2) and len(calls) == 1
     load_or_calibrate(load_preset("quick", ["train_policy.batch=8"]), tmp_path, 2)
     assert len(calls) == 2                                 # other sizes, other rates
+    load_or_calibrate(cfg, tmp_path, 2, again=True)
+    assert len(calls) == 3
     assert "wm:none:shared" in training_jobs(cfg["pipeline"]) and "wm:wrench" in training_jobs(cfg["pipeline"])
     wm, policy = measure_job(cfg, "wm:wrench", steps=1), measure_job(cfg, "dp", steps=1)
     assert wm["step_s"] > 0 and wm["latents_s"] > 0 and policy["sample_s"] > 0 and policy["validation_s"] > 0

@@ -171,3 +171,17 @@ def test_a_condition_on_a_shared_tokenizer_keeps_it_and_learns(store, tmp_path, 
     code, _, err = run(capsys, "train", "wm", "--data", str(store), "--preset", "test", "--condition", "none",
                        "--tokenizer", str(source), "--set", "wm.dim=16", "--out", str(tmp_path / "other"))
     assert code == 2 and "differs from this preset's" in err and "Traceback" not in err
+
+
+def test_the_conditions_study_trains_the_wrench_model_first_and_shares_its_tokenizer(store, tmp_path, monkeypatch):
+    from tfs_cli.checkpoints import read_config
+    from tfs_cli.evaluate import conditions
+
+    out = tmp_path / "study"
+    monkeypatch.setattr("sys.argv", ["conditions", str(store), "--preset", "test", "--steps", "10",
+                                     "--conditions", "none,wrench", "--out", str(out)])
+    conditions.main()
+    results = json.loads((out / "results.json").read_text())
+    assert results["shared_tokenizer"] and list(results["rows"]) == ["wrench", "none"]
+    assert read_config(out / "none" / "seed0")["tokenizer"]["run"] == str(out / "wrench" / "seed0")
+    assert "tokenizer" not in read_config(out / "wrench" / "seed0")

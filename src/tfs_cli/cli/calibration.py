@@ -1,6 +1,6 @@
 """The rates behind `tfs pipeline`'s time estimates, measured on this machine and cached.
 
-A short calibration (about a minute on two cores) runs, two at a time on one thread each — the way
+A short calibration (two or three minutes on two cores) runs, two at a time on one thread each — the way
 the pipeline runs its trainings — a few training steps and one validation pass of every model the
 plan trains (`tfs_cli.train.throughput`), and one expert episode of every task with the camera:
 
@@ -11,8 +11,8 @@ plan trains (`tfs_cli.train.throughput`), and one expert episode of every task w
                   bench's sim rate) of one expert episode with the camera
 
 The cache (`runs/pipeline_calibration.json`) is keyed by everything the rates depend on: the
-preset's sizes, the machine, torch and tfs; another key measures again. Stage times the pipeline
-logs refine it (`stages.refined_rates`).
+preset's sizes, the jobs, the machine, torch and tfs; another key measures again. Measure on a quiet
+machine: another job on the same cores slows every rate, and the estimate with it.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from tfs_cli.vocabulary import REFERENCES, WRENCH
 CALIBRATION = "pipeline_calibration.json"
 SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
 VERSION = 3                 # of what the calibration measures: another version measures again
+STEPS, WARMUP = 6, 2        # timed and untimed training steps per job (its rate: the median)
 
 
 def shares_tokenizer(pipe: dict, condition: str) -> bool:
@@ -81,7 +82,7 @@ def _measure(task: tuple[str, str, dict]) -> tuple[str, str, dict]:
     if kind == "train":
         from tfs_cli.train.throughput import measure_job
 
-        return kind, name, measure_job(cfg, name)
+        return kind, name, measure_job(cfg, name, STEPS, WARMUP)
     os.environ.setdefault("MUJOCO_GL", "egl")
     import tempfile
 
@@ -113,10 +114,10 @@ def calibrate(cfg: dict, workers: int, progress=None) -> dict:
     return rates
 
 
-def load_or_calibrate(cfg: dict, runs: Path, workers: int, console=None) -> dict:
-    """The cached rates for this preset and machine, measured first when absent or stale."""
+def load_or_calibrate(cfg: dict, runs: Path, workers: int, console=None, again: bool = False) -> dict:
+    """The cached rates for this preset and machine, measured first when absent, stale or `again`."""
     path, key = runs / CALIBRATION, calibration_key(cfg)
-    if path.exists():
+    if path.exists() and not again:
         try:
             cached = json.loads(path.read_text())
             if cached.get("key") == key:
@@ -124,8 +125,8 @@ def load_or_calibrate(cfg: dict, runs: Path, workers: int, console=None) -> dict
         except (OSError, ValueError):
             pass
     if console is not None:
-        console.print("calibrating the time estimates on this machine (once per preset and machine, about a "
-                      "minute) ...")
+        console.print("calibrating the time estimates on this machine (once per preset and machine, two or three "
+                      "minutes; measure on a quiet machine) ...")
     start = time.perf_counter()
     rates = calibrate(cfg, workers)
     runs.mkdir(parents=True, exist_ok=True)

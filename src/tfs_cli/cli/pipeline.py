@@ -28,6 +28,8 @@ def pipeline(
     out: Annotated[Path, typer.Option("--out",
                                       help="Working folder: data/, runs/ and results/ go under it.")] = Path("."),
     dry_run: Annotated[bool, typer.Option("--dry-run", help="Print the plan and its time estimate, and stop.")] = False,
+    recalibrate: Annotated[bool, typer.Option("--recalibrate", help="Measure the rates behind the estimate again "
+                                              "(after the machine was busy while they were measured).")] = False,
 ) -> None:
     """Run the whole chain in a working folder, skipping every stage whose outputs are complete."""
     from tfs_cli.cli import schedule
@@ -40,7 +42,7 @@ def pipeline(
     preset_arg = preset if preset in ("test", "quick", "cpu", "paper") else str(Path(preset).resolve())
     console = Console()
     workers = cfg["pipeline"]["workers"]
-    rates = load_or_calibrate(cfg, WORKSPACE.runs, workers, console)
+    rates = load_or_calibrate(cfg, WORKSPACE.runs, workers, console, again=recalibrate)
     stages = plan_stages(preset_arg, cfg, rates)
     estimates = {s.name: s.estimate_s for s in stages}
     table = Table(title=f"tfs pipeline --preset {preset} in {Path.cwd()}")

@@ -7,6 +7,9 @@ wrench) on the same store and split, evaluated on the held-out episodes.
 Prints a markdown table (MSE, relative MSE, cosine, symmetric KL, and skill = 1 − MSE / MSE of
 copying the present latent; mean ± std over seeds) and writes it with the raw numbers to
 OUT/results.json, which `tfs report --wm-eval` reads for Table II. Runs resume where they stopped.
+With the preset's `pipeline.shared_tokenizer` (the default) every condition of a seed trains on
+that seed's wrench model's frozen tokenizer (`tfs train wm --tokenizer`; docs/models.md): the
+wrench model is trained first.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 from tfs_cli.config import load_preset
 from tfs_cli.evaluate.wm import eval_wm
 from tfs_cli.train.wm import train_wm
-from tfs_cli.vocabulary import WM_CONDITIONS
+from tfs_cli.vocabulary import WM_CONDITIONS, WRENCH
 from tfs_cli.workspace import STATE, STUDY, Workspace
 
 COLUMNS = (("mse", "MSE", 4), ("rel_mse", "relative MSE", 4), ("cosine", "cosine", 4), ("kl_sym", "KL_sym", 4),
@@ -46,6 +49,9 @@ def main() -> None:
     conditions = args.conditions.split(",")
     if not set(conditions) <= set(WM_CONDITIONS):
         parser.error(f"--conditions takes {', '.join(WM_CONDITIONS)}")
+    shared = load_preset(args.preset, args.overrides)["pipeline"]["shared_tokenizer"] and WRENCH in conditions
+    if shared:
+        conditions = [WRENCH, *(c for c in conditions if c != WRENCH)]
     rows: dict[str, list[dict]] = {c: [] for c in conditions}
     for seed in range(args.seeds):
         preset = load_preset(args.preset, [*args.overrides, f"train_wm.seed={seed}"])
@@ -53,7 +59,8 @@ def main() -> None:
             preset["train_wm"]["steps"] = args.steps
         for condition in conditions:
             folder = args.out / condition / f"seed{seed}"
-            train_wm(args.store, preset, condition, folder, resume=(folder / STATE).exists())
+            tokenizer = args.out / WRENCH / f"seed{seed}" if shared and condition != WRENCH else None
+            train_wm(args.store, preset, condition, folder, resume=(folder / STATE).exists(), tokenizer=tokenizer)
             rows[condition].append(eval_wm(folder, args.store, "valid"))
             shown = {k: round(v, 4) for k, v in rows[condition][-1].items() if isinstance(v, float)}
             print(condition, f"seed {seed}", shown, flush=True)
@@ -65,7 +72,7 @@ def main() -> None:
     print("\n".join(lines))
     (args.out / STUDY).write_text(json.dumps(
         {"preset": args.preset, "overrides": args.overrides, "steps": preset["train_wm"]["steps"],
-         "seeds": args.seeds, "store": str(args.store), "rows": rows}, indent=2))
+         "seeds": args.seeds, "shared_tokenizer": shared, "store": str(args.store), "rows": rows}, indent=2))
 
 
 if __name__ == "__main__":

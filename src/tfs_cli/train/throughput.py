@@ -145,20 +145,21 @@ def median_seconds(function: Callable[[], None], repeats: int, warmup: int = 1) 
     return statistics.median(times)
 
 
-def measure(preset: dict, job: str, steps: int = 3) -> dict[str, float]:
-    """{"step_s", "validation_s"} of `job` at `preset` on this thread."""
+def measure(preset: dict, job: str, steps: int = 3, warmup: int = 1) -> dict[str, float]:
+    """{"step_s", "validation_s"} of `job` at `preset` on this thread: the median of `steps` steps after
+    `warmup` (the first steps are slower while the allocator and oneDNN's kernels warm up)."""
     torch.manual_seed(0)
     run = synthetic_run(preset, job)
-    step_s = median_seconds(step_function(run), steps)
+    step_s = median_seconds(step_function(run), steps, warmup)
     run.model.eval()
     return {"step_s": step_s, "validation_s": median_seconds(run.validation, 1, warmup=0)}
 
 
-def measure_job(preset: dict, job: str, steps: int = 3) -> dict[str, float]:
+def measure_job(preset: dict, job: str, steps: int = 3, warmup: int = 1) -> dict[str, float]:
     """`measure` plus what the rest of the pipeline spends on the model: a policy's `sample_s` (one chunk
     for a bench batch of `bench.batch` rows, its re-planning), a world model's `latents_s` (its latents
     of one store frame, written after training)."""
-    rates = measure(preset, job, steps)
+    rates = measure(preset, job, steps, warmup)
     if job.startswith("wm:"):
         model = TacForceWM(preset["wm"], "none", STATE_DIM).eval()
         frames = _normal(np.random.default_rng(0), (256, 2, 35, 20, 3), 0.05)
