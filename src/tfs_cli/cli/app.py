@@ -39,6 +39,8 @@ app.command("doctor", help="Check Python, torch, MuJoCo, rendering, CPU threads 
 app.command("pipeline", help="The whole chain (collect → train → bench → report), resuming where it stopped.")(
     pipeline.pipeline)
 app.command("report", help="Tables I–III, inference rates and paired tests from benchmark results.")(report.report)
+app.command("archive", help="Copy a working folder's records (trials, run configs and metrics, manifests, hashes; "
+            "no weights) into a results folder.")(report.archive)
 
 
 def _version(value: bool) -> None:

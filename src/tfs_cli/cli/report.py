@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from tfs_cli.errors import TfsError
-from tfs_cli.workspace import Workspace
+from tfs_cli.workspace import EVAL, Workspace
 
 DEFAULT_RESULTS = Workspace().latest
 SUFFIXES = {".md": "markdown", ".tex": "latex", ".csv": "csv", ".html": "html", ".htm": "html"}
@@ -25,6 +25,11 @@ def _format(fmt: str | None, out: Path | None) -> str:
     if fmt not in FORMATS:
         raise TfsError(f"--format {fmt} is not one of {', '.join(FORMATS)}")
     return fmt
+
+
+def _archived_evals(sources: list[Path]) -> list[Path]:
+    """The world-model evaluations a results folder archived (`tfs archive`: runs/wm/*/eval.json)."""
+    return sorted(p for folder in sources for p in (folder / "runs" / "wm").glob(f"*/{EVAL}"))
 
 
 def _sources(results: list[Path] | None, wm_eval: list[Path]) -> list[Path]:
@@ -55,7 +60,8 @@ def report(
     wm_eval: Annotated[list[Path], typer.Option("--wm-eval", metavar="JSON",
                                                 help="A `tfs eval wm --json` file or the results.json of "
                                                      "python -m tfs_cli.evaluate.conditions, for Table II "
-                                                     "(repeatable).")] = None,
+                                                     "(repeatable; default: the runs/wm/*/eval.json a results "
+                                                     "folder archived).")] = None,
     metric: Annotated[str, typer.Option("--metric",
                                         help="score (completion score) or success (success rate).")] = "score",
 ) -> None:
@@ -71,8 +77,8 @@ def report(
     fmt = _format(fmt, out)
     if metric not in ("score", "success"):
         raise TfsError(f"--metric {metric} is not one of score, success")
-    wm_eval = wm_eval or []
-    sources = _sources(results, wm_eval)
+    sources = _sources(results, wm_eval or [])
+    wm_eval = wm_eval or _archived_evals(sources)
     records = load_records(sources) if sources else Records([], [])
     evals, wm_warnings = load_wm_evals(wm_eval)
     trials = records.trials
@@ -113,3 +119,24 @@ def report(
     with atomic_path(out) as tmp:
         tmp.write_text(text, encoding="utf-8")
     err.print(f"wrote {escape(str(out))} ({len(tables)} tables, {fmt})")
+
+
+def archive(
+    workdir: Annotated[Path, typer.Argument(help="The working folder (of `tfs pipeline` or of your commands).")] = Path("."),
+    out: Annotated[Path, typer.Option("--out", help="The results folder to write, e.g. results/cpu; replaced if it "
+                                                    "exists.")] = None,
+    results: Annotated[Path, typer.Option("--results", help="The bench's results folder whose trials go in "
+                                                            "(default: WORKDIR/results/pipeline).")] = None,
+) -> None:
+    """Copy a working folder's records, without weights, into a results folder: the bench's trials, every
+    run's config.yaml, metrics.jsonl and eval.json, the datasets' manifests, the store's hashes, the
+    pipeline's stage log. `tfs report OUT` then prints every table from it."""
+    from tfs_cli.report.archive import archive as write_archive
+
+    if out is None:
+        raise TfsError("give --out, the results folder to write (e.g. --out results/cpu)")
+    results = results or Workspace(workdir / "data", workdir / "runs", workdir / "results").pipeline_results
+    counts = write_archive(workdir, results, out)
+    Console(stderr=True, highlight=False).print(
+        f"wrote {escape(str(out))}: {counts['trials']} trials, {counts['runs']} runs, {counts['datasets']} datasets "
+        f"(no weights) — `tfs report {escape(str(out))} --paper` prints the tables")

@@ -1,0 +1,112 @@
+"""The records of a working folder, without weights: what a results folder needs for anyone to
+regenerate the tables and check how they were made (`tfs archive`).
+
+    OUT/trials.jsonl, OUT/bench.json          the bench's records (from the results folder given)
+    OUT/runs/<run>/config.yaml, metrics.jsonl, eval.json
+                                              every training run's configuration, its logged steps and
+                                              (world models) its evaluation
+    OUT/runs/pipeline_stage_times.jsonl, OUT/runs/pipeline_calibration.json
+                                              the pipeline's stage log and its measured rates
+    OUT/data/<task>/dataset.json              every dataset's manifest (episodes, seeds, presets)
+    OUT/data/store.json                       the training store's fingerprint, sha256 and size
+
+The folder is built under a temporary name and then takes OUT's place, so it is never half written.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+from pathlib import Path
+
+from tfs_cli.data.manifest import MANIFEST
+from tfs_cli.errors import TfsError
+from tfs_cli.workspace import CONFIG, EVAL, METRICS, PLAN, TRIALS, Workspace
+
+RUN_FILES = (CONFIG, METRICS, EVAL)
+
+
+def sha256(path: Path, block: int = 1 << 24) -> str:
+    digest = hashlib.sha256()
+    with path.open("rb") as f:
+        while chunk := f.read(block):
+            digest.update(chunk)
+    return "sha256:" + digest.hexdigest()
+
+
+def store_record(path: Path) -> dict:
+    """A training store's identity: its content fingerprint (episode table, stream shapes, attributes),
+    the file's sha256 and size, and its sources."""
+    from tfs_cli.data.store import TrainingStore
+
+    store = TrainingStore(path)
+    try:
+        sources = json.loads(store.file.attrs.get("sources", "[]"))
+        return {"file": path.name, "fingerprint": store.fingerprint, "sha256": sha256(path),
+                "bytes": path.stat().st_size, "episodes": int(len(store.episodes["length"])),
+                "frames": int(store.episodes["length"].sum()), "sources": sources}
+    finally:
+        store.close()
+
+
+def _copy_records(workdir: Path, results: Path, tmp: Path) -> dict[str, int]:
+    ws = Workspace(workdir / "data", workdir / "runs", workdir / "results")
+    counts = {"trials": 0, "runs": 0, "datasets": 0}
+    for name in (TRIALS, PLAN):
+        if (results / name).exists():
+            shutil.copy2(results / name, tmp / name)
+    if (tmp / TRIALS).exists():
+        counts["trials"] = sum(1 for line in (tmp / TRIALS).read_text().splitlines() if line.strip())
+    if ws.runs.exists():
+        for config in sorted(ws.runs.rglob(CONFIG)):
+            folder = config.parent
+            if (folder.parent / CONFIG).exists():          # a policy's copy of the world model it reads
+                continue
+            target = tmp / "runs" / folder.relative_to(ws.runs)
+            target.mkdir(parents=True, exist_ok=True)
+            for name in RUN_FILES:
+                if (folder / name).exists():
+                    shutil.copy2(folder / name, target / name)
+            counts["runs"] += 1
+        for log in (ws.stage_times, ws.runs / "pipeline_calibration.json"):
+            if log.exists():
+                (tmp / "runs").mkdir(exist_ok=True)
+                shutil.copy2(log, tmp / "runs" / log.name)
+    if ws.data.exists():
+        for manifest in sorted(ws.data.glob(f"*/{MANIFEST}")):
+            target = tmp / "data" / manifest.parent.name
+            target.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(manifest, target / MANIFEST)
+            counts["datasets"] += 1
+        if ws.store.exists():
+            (tmp / "data").mkdir(exist_ok=True)
+            (tmp / "data" / "store.json").write_text(json.dumps(store_record(ws.store), indent=2) + "\n")
+    return counts
+
+
+def archive(workdir: Path, results: Path, out: Path) -> dict[str, int]:
+    """Copy the records of `workdir` (and the bench records of `results`) into `out`, replacing it;
+    returns how many trials, runs and datasets it holds."""
+    if not workdir.is_dir():
+        raise TfsError(f"{workdir} is not a folder: give the working folder of `tfs pipeline` (or of your commands)")
+    if out.resolve() == results.resolve():
+        raise TfsError(f"--out {out} is the bench's results folder: archive into another folder, e.g. results/cpu")
+    tmp = out.with_name(f".{out.name}.partial-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    try:
+        counts = _copy_records(workdir, results, tmp)
+        if not any(counts.values()):
+            raise TfsError(f"{workdir} holds no records (no trials under {results}, no runs, no datasets): "
+                           "give the working folder the pipeline ran in")
+        old = out.with_name(f".{out.name}.old-{os.getpid()}")
+        if out.exists():
+            out.rename(old)
+        tmp.rename(out)
+        shutil.rmtree(old, ignore_errors=True)
+        return counts
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+

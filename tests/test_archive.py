@@ -1,0 +1,57 @@
+"""`tfs archive`: a working folder's records without weights, and `tfs report` reading them back."""
+
+import json
+
+from tests.helpers import run
+
+
+def _workdir(root):
+    """A working folder as the pipeline leaves it: runs with weights, a policy's copy of its world model,
+    bench records, a dataset manifest and the stage log."""
+    wm = root / "runs" / "wm" / "default"
+    policy = root / "runs" / "policy" / "dp" / "wiping"
+    for folder in (wm, policy, policy / "wm"):
+        folder.mkdir(parents=True)
+        (folder / "config.yaml").write_text("model: x\n")
+        (folder / "model.safetensors").write_bytes(b"weights")
+        (folder / "metrics.jsonl").write_text('{"step": 10}\n')
+    (wm / "eval.json").write_text(json.dumps({"condition": "wrench", "mse": 0.02, "cosine": 0.97, "kl_sym": 0.01,
+                                              "rel_mse": 0.1, "skill": 0.3, "split": "valid"}))
+    (wm / "latents.h5").write_bytes(b"latents")
+    (root / "runs" / "pipeline_stage_times.jsonl").write_text('{"stage": "bench", "status": "ran", "wall_s": 1.0}\n')
+    results = root / "results" / "pipeline"
+    results.mkdir(parents=True)
+    (results / "bench.json").write_text("{}")
+    (results / "trials.jsonl").write_text("")
+    (root / "data" / "wiping").mkdir(parents=True)
+    (root / "data" / "wiping" / "dataset.json").write_text("{}")
+    return root
+
+
+def test_archive_copies_the_records_and_no_weights_and_report_reads_table_two(tmp_path, capsys):
+    work = _workdir(tmp_path / "work")
+    out = tmp_path / "results" / "cpu"
+    code, _, err = run(capsys, "archive", str(work), "--out", str(out))
+    assert code == 0, err
+    files = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
+    assert files == ["bench.json", "data/wiping/dataset.json", "runs/pipeline_stage_times.jsonl",
+                     "runs/policy/dp/wiping/config.yaml", "runs/policy/dp/wiping/metrics.jsonl",
+                     "runs/wm/default/config.yaml", "runs/wm/default/eval.json", "runs/wm/default/metrics.jsonl",
+                     "trials.jsonl"]
+    (work / "runs" / "wm" / "default" / "metrics.jsonl").write_text('{"step": 20}\n')
+    assert run(capsys, "archive", str(work), "--out", str(out))[0] == 0          # a later archive replaces it
+    assert (out / "runs" / "wm" / "default" / "metrics.jsonl").read_text() == '{"step": 20}\n'
+    assert not list(out.parent.glob(".cpu*"))                                   # nothing temporary left
+    code, text, err = run(capsys, "report", str(out))
+    assert code == 0, err
+    assert "Wrist Wrench" in text and "0.020" in text
+
+
+def test_archive_refuses_bad_input_with_one_line(tmp_path, capsys):
+    code, _, err = run(capsys, "archive", str(tmp_path / "missing"), "--out", str(tmp_path / "out"))
+    assert code == 2 and "is not a folder" in err and "Traceback" not in err
+    (tmp_path / "empty").mkdir()
+    code, _, err = run(capsys, "archive", str(tmp_path / "empty"), "--out", str(tmp_path / "out"))
+    assert code == 2 and "holds no records" in err and not (tmp_path / "out").exists()
+    code, _, err = run(capsys, "archive", str(tmp_path / "empty"))
+    assert code == 2 and "give --out" in err
