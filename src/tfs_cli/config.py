@@ -184,3 +184,10 @@ def _check(preset: dict[str, Any]) -> None:
         raise TfsError(f"sim.controller.home needs 7 joint angles (rad), got {len(ctrl['home'])}")
     if rates["physics_hz"] % ctrl["model_update_hz"]:
         raise TfsError("sim.controller.model_update_hz must divide sim.rates.physics_hz (e.g. 120 of 600)")
+    pipe = preset["pipeline"]
+    if pipe["shared_tokenizer"] and "wrench" in pipe["wm_conditions"]:
+        for condition in pipe["wm_conditions"]:
+            if pipe["wm_seeds"][condition] > pipe["wm_seeds"]["wrench"]:
+                raise TfsError(f"pipeline.wm_seeds.{condition} ({pipe['wm_seeds'][condition]}) exceeds "
+                               f"pipeline.wm_seeds.wrench ({pipe['wm_seeds']['wrench']}): with pipeline.shared_tokenizer "
+                               "seed s of a condition takes the tokenizer of the wrench model of seed s")

@@ -3,7 +3,8 @@ files in a run folder and a results folder. The CLI's defaults, the pipeline's p
 run time and the bench all take their paths from here.
 
     data/<task>/              a dataset (`tfs collect`); data/store.h5, the training store over all of them
-    runs/wm/<run>/            a world model: `default` (the wrench condition) or the condition's name
+    runs/wm/<run>/            a world model: `default` (the wrench condition) or the condition's name,
+                              `-seed<s>` after it for another training seed (Table II)
     runs/policy/<m>/<s>/      a policy of method m for task setting s
     results/<name>/           a benchmark run; results/latest links the newest, results/pipeline the pipeline's
 """
@@ -46,8 +47,10 @@ class Workspace:
     def store(self) -> Path:
         return self.data / STORE
 
-    def wm_run(self, condition: str) -> Path:
-        return self.runs / "wm" / ("default" if condition == WRENCH else condition)
+    def wm_run(self, condition: str, seed: int = 0) -> Path:
+        """runs/wm/default (wrench) or runs/wm/<condition>; another training seed s adds `-seed<s>`."""
+        name = "default" if condition == WRENCH else condition
+        return self.runs / "wm" / (f"{name}-seed{seed}" if seed else name)
 
     def policy_run(self, method: str, setting: str) -> Path:
         return self.runs / "policy" / method / setting

@@ -165,6 +165,18 @@ def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trial
     return trials_left * per_trial / cfg["pipeline"]["workers"]
 
 
+def wm_runs(pipe: dict) -> list[tuple[str, int]]:
+    """(condition, training seed) of every world model the plan trains, seed by seed: seed 0 of every
+    condition first (the policies read those), the wrench model of a seed before the conditions on it."""
+    seeds = pipe["wm_seeds"]
+    return [(c, s) for s in range(max(seeds[c] for c in pipe["wm_conditions"]))
+            for c in pipe["wm_conditions"] if s < seeds[c]]
+
+
+def wm_stage(condition: str, seed: int) -> str:
+    return f"train wm ({condition})" if seed == 0 else f"train wm ({condition}, seed {seed})"
+
+
 def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
     """Every stage of the pipeline in order, with its command, its estimate from the measured `rates`
     (`tfs_cli.cli.calibration`) and whether it is done."""
@@ -187,21 +199,21 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         "sources": [ws.dataset(t) for t in sorted(tasks)], "to": "store", "out": store,
         "valid_ratio": pipe["valid_ratio"]}), frames * fixed["convert_frame_s"], store.exists()))
     wm_cfg, policy_cfg = cfg["train_wm"], cfg["train_policy"]
-    for condition in pipe["wm_conditions"]:
-        folder, job = ws.wm_run(condition), rates["train"][wm_job(pipe, condition)]
+    for condition, seed in wm_runs(pipe):
+        folder, job = ws.wm_run(condition, seed), rates["train"][wm_job(pipe, condition)]
         steps = wm_cfg["steps"]
         estimate = _training_s(job, steps, done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
         if condition in (WRENCH, "none"):
             estimate += frames * job["latents_s"]
         shared = shares_tokenizer(pipe, condition)
-        train_name = f"train wm ({condition})"
+        train_name = wm_stage(condition, seed)
         stages.append(Stage(train_name, Command("train wm", train_wm, {
             "data": [store], "condition": condition, "out": folder,
-            "tokenizer": ws.wm_run(WRENCH) if shared else None, "resume": _resume(folder, steps),
-            "preset": preset_name}), estimate, _run_complete(folder, steps), True,
-            (f"train wm ({WRENCH})",) if shared else (), folder, steps))
+            "tokenizer": ws.wm_run(WRENCH, seed) if shared else None, "resume": _resume(folder, steps),
+            "preset": preset_name, "overrides": [f"train_wm.seed={seed}"] if seed else None}),
+            estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, seed),) if shared else (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
-        stages.append(Stage(f"eval wm ({condition})", Command("eval wm", eval_wm, {
+        stages.append(Stage(f"eval {train_name[len('train '):]}", Command("eval wm", eval_wm, {
             "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL}), fixed["job_start_s"] + fixed["eval_wm_s"],
             (folder / EVAL).exists(), True, (train_name,)))
     methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
@@ -229,7 +241,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         bench_estimate_s(cfg, rates, cells, expected - min(recorded, expected)), recorded >= expected))
     stages.append(Stage("report", Command("report", report, {
         "results": [results], "fmt": "markdown", "out": results / REPORT, "figures": results / FIGURES,
-        "with_paper": True, "wm_eval": [ws.wm_run(c) / EVAL for c in pipe["wm_conditions"]]}),
+        "with_paper": True, "wm_eval": [ws.wm_run(c, seed) / EVAL for c, seed in wm_runs(pipe)]}),
         fixed["report_s"], False))
     return stages
 

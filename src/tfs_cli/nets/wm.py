@@ -9,7 +9,7 @@ latents Δ frames ahead, Δ the first difference along the chunk; no stop-gradie
 A model may take its tokenizer from another run, frozen (`freeze_tokenizer`): it then trains on the
 latents z that tokenizer wrote (batch["z"]), and its loss has no SIGReg term (nothing it trains
 shapes z). The Table II conditions share the wrench model's tokenizer this way on the `cpu`
-preset, so their forecasts are scored in one latent space (docs/methods.md).
+preset, so their forecasts are scored in one latent space (docs/models.md).
 """
 
 from __future__ import annotations

@@ -153,7 +153,12 @@ pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chai
   ablations: [parallel_fusion, no_force_condition, no_predicted_tactile, no_cross_attention, no_adaptive_gate]   # on wiping, wiping_p, swiping_p
   wm_conditions: [wrench, none, state, rgb]
   shared_tokenizer: true   # the other conditions train on the wrench model's frozen tokenizer (`tfs train wm --tokenizer`):
-                           # Table II's forecasts in one latent space, at a fraction of the cost (docs/methods.md)
+                           # Table II's forecasts in one latent space, at a fraction of the cost (docs/models.md)
+  wm_seeds:                # training seeds per world-model condition (Table II: mean ± std over them); the policies
+    wrench: 3              # read seed 0. With shared_tokenizer, seed s of a condition takes seed s's wrench tokenizer
+    none: 3
+    state: 3
+    rgb: 1                 # its image CNN makes a seed cost as much as a wrench model's (docs/performance.md)
   expert: true             # bench the scripted experts too (the ceiling row)
   workers: 2               # processes for collect and bench, and trainings run side by side (one thread each)
   references: [zero, mean, replay]   # the blind reference rows benched beside the expert (docs/benchmark.md)
