@@ -31,7 +31,7 @@ from tfs_cli.vocabulary import REFERENCES, WRENCH
 
 CALIBRATION = "pipeline_calibration.json"
 SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
-VERSION = 3                 # of what the calibration measures: another version measures again
+VERSION = 4                 # of what the calibration measures: another version measures again
 STEPS, WARMUP = 6, 2        # timed and untimed training steps per job (its rate: the median)
 
 

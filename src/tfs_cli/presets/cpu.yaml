@@ -145,7 +145,8 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
     kl_weight: 1.0e-4      # weight of the mean per-element KL to N(0, I) beside the L1 reconstruction
     latent_weight: 1.0     # weight of the latent-diffusion epsilon MSE in the joint loss
 pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chain collects, trains and benchmarks
-  episodes: 50             # demos per task setting (perturbation settings: recovery demos)
+  episodes: 150            # demos per task setting (perturbation settings: recovery demos); the rounds whose
+                           # policies learned used 144–160 (docs/results.md)
   primitives: 100          # press / twist / slide episodes for the world model
   valid_ratio: 0.1         # episodes held out for validation in the training store
   settings: [wiping, swiping, adjustment, locking, insertion, wiping_p, swiping_p, adjustment_p]
