@@ -31,6 +31,7 @@ policy:                    # 68.9M parameters with the frozen DINOv2-small (22.1
   unet:
     down_dims: [192, 384, 768]
     step_embed: 128
+  time_law: uniform        # the paper draws the flow time τ ~ U(0, 1) (cpu.yaml: beta)
 train_policy:
   steps: 60000
   batch: 128
