@@ -184,6 +184,9 @@ def _check(preset: dict[str, Any]) -> None:
         raise TfsError(f"sim.controller.home needs 7 joint angles (rad), got {len(ctrl['home'])}")
     if rates["physics_hz"] % ctrl["model_update_hz"]:
         raise TfsError("sim.controller.model_update_hz must divide sim.rates.physics_hz (e.g. 120 of 600)")
+    widths = preset["policy"]["vision"]["widths"]
+    if not widths or any(w % 8 for w in widths):
+        raise TfsError(f"policy.vision.widths must be multiples of 8 (small_cnn's GroupNorm has 8 groups), got {widths}")
     pipe = preset["pipeline"]
     if pipe["shared_tokenizer"] and "wrench" in pipe["wm_conditions"]:
         for condition in pipe["wm_conditions"]:

@@ -29,7 +29,7 @@ VISION_ENCODERS = ("small_cnn", "resnet18", "dinov2_small")
 POOLS = ("spatial_softmax", "avg")
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
-SMALL_CNN_WIDTHS = (16, 32, 64, 128)
+SMALL_CNN_WIDTHS = (16, 32, 64, 128)   # small_cnn of a run recorded before policy.vision.widths existed
 WEIGHTS_ENV = "TFS_DINOV2_WEIGHTS"
 # facebook/dinov2-small (mlp_ratio 4 gives the 1536-wide MLP; this transformers has no intermediate_size)
 DINOV2_SMALL = {"hidden_size": 384, "num_hidden_layers": 12, "num_attention_heads": 6, "mlp_ratio": 4,
@@ -127,8 +127,11 @@ def pooling(pool: str, channels: int, keypoints: int) -> tuple[list[nn.Module], 
 
 def small_cnn(dim: int, pool: str = "spatial_softmax", keypoints: int = 32,
               widths: tuple[int, ...] = SMALL_CNN_WIDTHS) -> nn.Sequential:
-    """(B, 3, H, W) → (B, dim): stride-2 convolutions (5x5 first, then 3x3) with GroupNorm and GELU,
-    `pool` over the last map, and a Linear."""
+    """(B, 3, H, W) → (B, dim): one stride-2 convolution per entry of `widths` (its output channels,
+    multiples of 8; 5x5 first, then 3x3) with GroupNorm (8 groups) and GELU, `pool` over the last map,
+    and a Linear."""
+    if not widths or any(w <= 0 or w % 8 for w in widths):
+        raise ValueError(f"policy.vision.widths must be multiples of 8 (GroupNorm's 8 groups), not {list(widths)}")
     layers, width = [], 3
     for i, out in enumerate(widths):
         layers += [nn.Conv2d(width, out, 5 if i == 0 else 3, stride=2, padding=2 if i == 0 else 1),
@@ -259,7 +262,8 @@ def make_vision_encoder(cfg: dict, weights: str | Path | None = None) -> VisionE
     if not 0.0 < crop <= 1.0:
         raise ValueError(f"vision crop must be in (0, 1], not {crop}")
     if name == "small_cnn":
-        return VisionEncoder(name, small_cnn(cfg["dim"], pool, keypoints), cfg["dim"], crop=crop)
+        widths = tuple(cfg.get("widths", SMALL_CNN_WIDTHS))
+        return VisionEncoder(name, small_cnn(cfg["dim"], pool, keypoints, widths), cfg["dim"], crop=crop)
     if name == "resnet18":
         net, width = resnet18(pool, keypoints)
         return VisionEncoder(name, net, width, crop=crop)
