@@ -26,6 +26,7 @@ def test_override_sets_a_nested_value():
         ("sim.rates.wrench_hz=100", "must nest"),
         ("sim.camera.width=wide", "expects a value like 96"),
         ("sim.camera", "must look like dotted.key=value"),
+        ("policy.vision.widths=[8, 12]", "multiples of 8"),
     ],
 )
 def test_bad_overrides_name_the_problem(override, message):

@@ -229,6 +229,17 @@ def test_small_cnn_output_and_gradients(pool):
         make_vision_encoder({"name": "vit_huge"})
 
 
+def test_small_cnn_widths_set_its_channels_and_a_recorded_run_keeps_its_own():
+    narrow = make_vision_encoder({"name": "small_cnn", "dim": 8, "widths": [8, 16, 32, 64]})
+    recorded = make_vision_encoder({"name": "small_cnn", "dim": 8})          # a run recorded before `widths`
+    convs = [[m.out_channels for m in e.modules() if isinstance(m, torch.nn.Conv2d) and m.stride == (2, 2)]
+             for e in (narrow, recorded)]
+    assert convs == [[8, 16, 32, 64], [16, 32, 64, 128]]
+    assert narrow(images(2)).shape == recorded(images(2)).shape == (2, 8)
+    with pytest.raises(ValueError, match="multiples of 8"):
+        make_vision_encoder({"name": "small_cnn", "dim": 8, "widths": [8, 12]})
+
+
 def tiny_store(path, rgb: np.ndarray | None) -> None:
     """A minimal schema-1 store of two episodes: frames/obs/rgb (when given), obs/state and the episode table."""
     with h5py.File(path, "w") as f:
