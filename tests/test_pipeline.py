@@ -78,10 +78,11 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
         assert stage.needs == ("train wm (wrench)",) and stage.command.arguments["tokenizer"] == Path("runs/wm/default")
         assert "--tokenizer runs/wm/default" in stage.command.line()
     assert by_name["train wm (wrench)"].command.arguments["tokenizer"] is None
-    seeded = by_name["train wm (none, seed 2)"]                 # Table II's seeds: seed s on seed s's tokenizer
-    assert seeded.needs == ("train wm (wrench, seed 2)",) and seeded.command.arguments["overrides"] == ["train_wm.seed=2"]
-    assert seeded.command.arguments["out"] == Path("runs/wm/none-seed2")
-    assert seeded.command.arguments["tokenizer"] == Path("runs/wm/default-seed2")
+    for condition in ("none", "wrench"):                       # Table II's seeds: all on seed 0's tokenizer
+        seeded = by_name[f"train wm ({condition}, seed 2)"]
+        assert seeded.needs == ("train wm (wrench)",) and seeded.command.arguments["overrides"] == ["train_wm.seed=2"]
+        assert seeded.command.arguments["tokenizer"] == Path("runs/wm/default")
+    assert by_name["train wm (none, seed 2)"].command.arguments["out"] == Path("runs/wm/none-seed2")
     assert "train wm (rgb, seed 1)" not in by_name and "eval wm (state, seed 1)" in by_name
     assert len(by_name["report"].command.arguments["wm_eval"]) == sum(cfg["pipeline"]["wm_seeds"].values())
     apart = {s.name: s for s in plan_stages("cpu", load_preset("cpu", ["pipeline.shared_tokenizer=false"]),

@@ -187,10 +187,3 @@ def _check(preset: dict[str, Any]) -> None:
     widths = preset["policy"]["vision"]["widths"]
     if not widths or any(w % 8 for w in widths):
         raise TfsError(f"policy.vision.widths must be multiples of 8 (small_cnn's GroupNorm has 8 groups), got {widths}")
-    pipe = preset["pipeline"]
-    if pipe["shared_tokenizer"] and "wrench" in pipe["wm_conditions"]:
-        for condition in pipe["wm_conditions"]:
-            if pipe["wm_seeds"][condition] > pipe["wm_seeds"]["wrench"]:
-                raise TfsError(f"pipeline.wm_seeds.{condition} ({pipe['wm_seeds'][condition]}) exceeds "
-                               f"pipeline.wm_seeds.wrench ({pipe['wm_seeds']['wrench']}): with pipeline.shared_tokenizer "
-                               "seed s of a condition takes the tokenizer of the wrench model of seed s")

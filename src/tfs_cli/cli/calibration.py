@@ -35,20 +35,22 @@ VERSION = 4                 # of what the calibration measures: another version 
 STEPS, WARMUP = 6, 2        # timed and untimed training steps per job (its rate: the median)
 
 
-def shares_tokenizer(pipe: dict, condition: str) -> bool:
-    """Whether the plan trains `condition`'s world model on the wrench model's frozen tokenizer."""
-    return pipe["shared_tokenizer"] and condition != WRENCH and WRENCH in pipe["wm_conditions"]
+def shares_tokenizer(pipe: dict, condition: str, seed: int = 0) -> bool:
+    """Whether the plan trains seed `seed` of `condition`'s world model on the frozen tokenizer of the
+    wrench model of seed 0 (every world model but that one, with `pipeline.shared_tokenizer`)."""
+    return pipe["shared_tokenizer"] and WRENCH in pipe["wm_conditions"] and (condition != WRENCH or seed > 0)
 
 
-def wm_job(pipe: dict, condition: str) -> str:
-    """The calibration job of `condition`'s world model in the plan."""
-    return f"wm:{condition}" + (":shared" if shares_tokenizer(pipe, condition) else "")
+def wm_job(pipe: dict, condition: str, seed: int = 0) -> str:
+    """The calibration job of seed `seed` of `condition`'s world model in the plan."""
+    return f"wm:{condition}" + (":shared" if shares_tokenizer(pipe, condition, seed) else "")
 
 
 def training_jobs(pipe: dict) -> list[str]:
     """Every model kind the plan trains: its world models (`wm_job`) and each learned method or ablation."""
     methods = [m for m in [*pipe["methods"], *pipe["ablations"]] if m not in REFERENCES]
-    return [wm_job(pipe, c) for c in pipe["wm_conditions"]] + list(dict.fromkeys(methods))
+    models = [wm_job(pipe, c, s) for c in pipe["wm_conditions"] for s in range(pipe["wm_seeds"][c])]
+    return list(dict.fromkeys(models)) + list(dict.fromkeys(methods))
 
 
 def calibration_key(cfg: dict) -> str:

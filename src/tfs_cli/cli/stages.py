@@ -167,7 +167,8 @@ def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trial
 
 def wm_runs(pipe: dict) -> list[tuple[str, int]]:
     """(condition, training seed) of every world model the plan trains, seed by seed: seed 0 of every
-    condition first (the policies read those), the wrench model of a seed before the conditions on it."""
+    condition first (the policies read those; the wrench model of seed 0 first, whose tokenizer the
+    others share)."""
     seeds = pipe["wm_seeds"]
     return [(c, s) for s in range(max(seeds[c] for c in pipe["wm_conditions"]))
             for c in pipe["wm_conditions"] if s < seeds[c]]
@@ -200,18 +201,18 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         "valid_ratio": pipe["valid_ratio"]}), frames * fixed["convert_frame_s"], store.exists()))
     wm_cfg, policy_cfg = cfg["train_wm"], cfg["train_policy"]
     for condition, seed in wm_runs(pipe):
-        folder, job = ws.wm_run(condition, seed), rates["train"][wm_job(pipe, condition)]
+        folder, job = ws.wm_run(condition, seed), rates["train"][wm_job(pipe, condition, seed)]
         steps = wm_cfg["steps"]
         estimate = _training_s(job, steps, done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
         if condition in (WRENCH, "none"):
             estimate += frames * job["latents_s"]
-        shared = shares_tokenizer(pipe, condition)
+        shared = shares_tokenizer(pipe, condition, seed)
         train_name = wm_stage(condition, seed)
         stages.append(Stage(train_name, Command("train wm", train_wm, {
             "data": [store], "condition": condition, "out": folder,
-            "tokenizer": ws.wm_run(WRENCH, seed) if shared else None, "resume": _resume(folder, steps),
+            "tokenizer": ws.wm_run(WRENCH) if shared else None, "resume": _resume(folder, steps),
             "preset": preset_name, "overrides": [f"train_wm.seed={seed}"] if seed else None}),
-            estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, seed),) if shared else (), folder, steps))
+            estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, 0),) if shared else (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
         stages.append(Stage(f"eval {train_name[len('train '):]}", Command("eval wm", eval_wm, {
             "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL}), fixed["job_start_s"] + fixed["eval_wm_s"],

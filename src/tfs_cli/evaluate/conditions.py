@@ -7,9 +7,9 @@ wrench) on the same store and split, evaluated on the held-out episodes.
 Prints a markdown table (MSE, relative MSE, cosine, symmetric KL, and skill = 1 − MSE / MSE of
 copying the present latent; mean ± std over seeds) and writes it with the raw numbers to
 OUT/results.json, which `tfs report --wm-eval` reads for Table II. Runs resume where they stopped.
-With the preset's `pipeline.shared_tokenizer` (the default) every condition of a seed trains on
-that seed's wrench model's frozen tokenizer (`tfs train wm --tokenizer`; docs/models.md): the
-wrench model is trained first.
+With the preset's `pipeline.shared_tokenizer` (the default) every model but the wrench model of
+seed 0 trains on that model's frozen tokenizer (`tfs train wm --tokenizer`; docs/models.md): the
+seeds vary the condition encoder and the predictor in one latent space.
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def main() -> None:
             preset["train_wm"]["steps"] = args.steps
         for condition in conditions:
             folder = args.out / condition / f"seed{seed}"
-            tokenizer = args.out / WRENCH / f"seed{seed}" if shared and condition != WRENCH else None
+            tokenizer = args.out / WRENCH / "seed0" if shared and (condition != WRENCH or seed) else None
             train_wm(args.store, preset, condition, folder, resume=(folder / STATE).exists(), tokenizer=tokenizer)
             rows[condition].append(eval_wm(folder, args.store, "valid"))
             shown = {k: round(v, 4) for k, v in rows[condition][-1].items() if isinstance(v, float)}

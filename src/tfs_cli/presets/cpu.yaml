@@ -154,10 +154,11 @@ pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chai
   methods: [tacforesight, dp, dp_tf, kinedex, foar, rdp]
   ablations: [parallel_fusion, no_force_condition, no_predicted_tactile, no_cross_attention, no_adaptive_gate]   # on wiping, wiping_p, swiping_p
   wm_conditions: [wrench, none, state, rgb]
-  shared_tokenizer: true   # the other conditions train on the wrench model's frozen tokenizer (`tfs train wm --tokenizer`):
-                           # Table II's forecasts in one latent space, at a fraction of the cost (docs/models.md)
+  shared_tokenizer: true   # every other world model trains on the frozen tokenizer of the wrench model of seed 0
+                           # (`tfs train wm --tokenizer`): Table II's forecasts in one latent space, at a fraction
+                           # of the cost (docs/models.md)
   wm_seeds:                # training seeds per world-model condition (Table II: mean ± std over them); the policies
-    wrench: 3              # read seed 0. With shared_tokenizer, seed s of a condition takes seed s's wrench tokenizer
+    wrench: 3              # read seed 0
     none: 3
     state: 3
     rgb: 1                 # its image CNN makes a seed cost as much as a wrench model's (docs/performance.md)
