@@ -169,6 +169,11 @@ def test_a_condition_on_a_shared_tokenizer_keeps_it_and_learns(store, tmp_path, 
     evaluated = eval_wm(tmp_path / "state", store, "valid", batches=2, size=4)
     assert evaluated["condition"] == "state" and np.isfinite(evaluated["mse"])
     code, _, err = run(capsys, "train", "wm", "--data", str(store), "--preset", "test", "--condition", "none",
+                       "--tokenizer", str(source), "--set", "train_wm.steps=5", "--no-latents",
+                       "--out", str(tmp_path / "seed"))
+    assert code == 0, err
+    assert (tmp_path / "seed" / "model.safetensors").exists() and not (tmp_path / "seed" / "latents.h5").exists()
+    code, _, err = run(capsys, "train", "wm", "--data", str(store), "--preset", "test", "--condition", "none",
                        "--tokenizer", str(source), "--set", "wm.dim=16", "--out", str(tmp_path / "other"))
     assert code == 2 and "differs from this preset's" in err and "Traceback" not in err
 
@@ -178,10 +183,13 @@ def test_the_conditions_study_trains_the_wrench_model_first_and_shares_its_token
     from tfs_cli.evaluate import conditions
 
     out = tmp_path / "study"
-    monkeypatch.setattr("sys.argv", ["conditions", str(store), "--preset", "test", "--steps", "10",
+    monkeypatch.setattr("sys.argv", ["conditions", str(store), "--preset", "test", "--steps", "10", "--seeds", "2",
                                      "--conditions", "none,wrench", "--out", str(out)])
     conditions.main()
     results = json.loads((out / "results.json").read_text())
     assert results["shared_tokenizer"] and list(results["rows"]) == ["wrench", "none"]
-    assert read_config(out / "none" / "seed0")["tokenizer"]["run"] == str(out / "wrench" / "seed0")
+    assert [len(rows) for rows in results["rows"].values()] == [2, 2]
+    for folder in ("none/seed0", "none/seed1", "wrench/seed1"):     # every seed on seed 0's tokenizer
+        assert read_config(out / folder)["tokenizer"]["run"] == str(out / "wrench" / "seed0")
     assert "tokenizer" not in read_config(out / "wrench" / "seed0")
+    assert [p.parent.name for p in out.rglob("latents.h5")] == ["seed0"]   # only the tokenizer's, for the others

@@ -53,17 +53,20 @@ class Command:
         self.function(**self.arguments)
 
     def line(self) -> str:
-        """The command line that runs the same: positional arguments, flags for true booleans, an option
-        per value (repeated for a list); false and None are left out."""
+        """The command line that runs the same: positional arguments, a flag for a boolean that differs
+        from its default (`--no-x` of an `--x/--no-x` option), an option per value (repeated for a list);
+        None is left out."""
         params = get_params_from_function(self.function)
         parts = ["tfs", self.words]
         for name, value in self.arguments.items():
             info, values = params[name].default, value if isinstance(value, list) else [value]
             if isinstance(info, ArgumentInfo):
                 parts += map(str, values)
-            elif value is True:
-                parts.append(info.param_decls[0])
-            elif value is not None and value is not False:
+            elif isinstance(value, bool):
+                on, _, off = info.param_decls[0].partition("/")
+                if value != bool(info.default):
+                    parts.append(on if value else off)
+            elif value is not None:
                 parts += [str(part) for v in values for part in (info.param_decls[0], v)]
         return " ".join(parts)
 
@@ -204,13 +207,13 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         folder, job = ws.wm_run(condition, seed), rates["train"][wm_job(pipe, condition, seed)]
         steps = wm_cfg["steps"]
         estimate = _training_s(job, steps, done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
-        if condition in (WRENCH, "none"):
+        if condition in (WRENCH, "none") and seed == 0:       # the latents the policies read
             estimate += frames * job["latents_s"]
         shared = shares_tokenizer(pipe, condition, seed)
         train_name = wm_stage(condition, seed)
         stages.append(Stage(train_name, Command("train wm", train_wm, {
             "data": [store], "condition": condition, "out": folder,
-            "tokenizer": ws.wm_run(WRENCH) if shared else None, "resume": _resume(folder, steps),
+            "tokenizer": ws.wm_run(WRENCH) if shared else None, "latents": seed == 0, "resume": _resume(folder, steps),
             "preset": preset_name, "overrides": [f"train_wm.seed={seed}"] if seed else None}),
             estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, 0),) if shared else (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out

@@ -92,6 +92,10 @@ def train_wm(
     tokenizer: Annotated[Path | None, typer.Option(
         "--tokenizer", help="A world-model run whose tokenizer this run takes, frozen (it trains the condition "
         "encoder and the predictor on that run's latents): how the Table II conditions share one latent space.")] = None,
+    latents: Annotated[bool, typer.Option(
+        "--latents/--no-latents", help="Write the run's latents of the store for the policies when it ends "
+        "(wrench and none runs; `tfs train policy` computes them when absent). Off for a run no policy reads, "
+        "such as a Table II seed.")] = True,
     resume: Resume = False,
     device: Device = "auto",
     preset: Preset = "cpu",
@@ -122,7 +126,7 @@ def train_wm(
                 fields["val"] = f"{parts['val_rel_mse']:.3f}"
             bar.update(task, completed=step, **fields)
 
-        final, _ = run_training(store, cfg, condition, out, resume, on_step, device, tokenizer)
+        final, _ = run_training(store, cfg, condition, out, resume, on_step, device, tokenizer, latents)
     Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
 
 

@@ -60,7 +60,8 @@ def main() -> None:
         for condition in conditions:
             folder = args.out / condition / f"seed{seed}"
             tokenizer = args.out / WRENCH / "seed0" if shared and (condition != WRENCH or seed) else None
-            train_wm(args.store, preset, condition, folder, resume=(folder / STATE).exists(), tokenizer=tokenizer)
+            train_wm(args.store, preset, condition, folder, resume=(folder / STATE).exists(), tokenizer=tokenizer,
+                     latents=False)               # no policy reads them (a shared run computes its source's)
             rows[condition].append(eval_wm(folder, args.store, "valid"))
             shown = {k: round(v, 4) for k, v in rows[condition][-1].items() if isinstance(v, float)}
             print(condition, f"seed {seed}", shown, flush=True)

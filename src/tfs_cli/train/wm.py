@@ -30,10 +30,13 @@ def window_streams(condition: str, latents: str | None = None) -> list[str]:
 
 
 def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: bool = False,
-             on_step=None, device: str = "auto", tokenizer: Path | None = None) -> tuple[dict, TacForceWM]:
+             on_step=None, device: str = "auto", tokenizer: Path | None = None,
+             latents: bool = True) -> tuple[dict, TacForceWM]:
     """Train (or resume) a run; returns the final validation metrics and the trained model. With
     `tokenizer` (a world-model run folder) the run takes that run's tokenizer, frozen, and trains on
-    the latents it wrote of this store (computed first when absent)."""
+    the latents it wrote of this store (computed first when absent). `latents`: a wrench or none run
+    writes its latents of the store for the policies when it ends (`tfs train policy` computes them
+    on demand otherwise)."""
     wm_cfg, cfg = preset["wm"], preset["train_wm"]
     torch.manual_seed(cfg["seed"])
     if tokenizer is not None:
@@ -44,14 +47,14 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     model = TacForceWM(wm_cfg, condition, state_dim)
     config = {"model": "tacforcewm", "condition": condition, "state_dim": state_dim, "wm": wm_cfg, "train": cfg,
               "store": str(store_path)}
-    latents = None
+    frozen_z = None
     if tokenizer is not None:
         model.freeze_tokenizer(frozen)
         store.attach(prefix, latents_file)
-        latents = f"{prefix}/z"
+        frozen_z = f"{prefix}/z"
         config["tokenizer"] = {"run": str(tokenizer), "checkpoint": checkpoint_hash(tokenizer)}
     length = wm_cfg["horizon"] + wm_cfg["offset"]
-    keys = window_streams(condition, latents)
+    keys = window_streams(condition, frozen_z)
     rank, _ = rank_and_world()
     budget = cfg["memory_gb"]
     train_windows = WindowSampler(store, "train", length, keys, cfg["seed"] + 7919 * rank, budget, cfg["batch"])
@@ -73,7 +76,7 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
         final = validate()
     finally:
         store.close()
-    if condition in ("wrench", "none") and rank == 0:
+    if latents and condition in ("wrench", "none") and rank == 0:
         write_latents(model.cpu(), store_path, out / LATENTS, checkpoint_hash(out))
     return final, model
 
