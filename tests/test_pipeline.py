@@ -91,17 +91,26 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
     apart = {s.name: s for s in plan_stages("cpu", load_preset("cpu", ["pipeline.shared_tokenizer=false"]),
                                              fake_rates(load_preset("cpu", ["pipeline.shared_tokenizer=false"])))}
     assert apart["train wm (none)"].needs == () and apart["train wm (none)"].command.arguments["tokenizer"] is None
-    assert by_name["train policy dp wiping"].needs == () and by_name["bench"].parallel is False
+    assert by_name["train policy dp wiping"].needs == ()
     assert {"train policy mean wiping", "train policy replay wiping"} <= set(by_name)      # the reference rows
-    assert "train policy zero wiping" not in by_name and "zero" in by_name["bench"].command.arguments["methods"]
+    wiping, swiping = by_name["bench wiping"], by_name["bench swiping"]       # a bench per setting, beside trainings
+    assert wiping.parallel and "zero" in wiping.command.arguments["methods"] and "train policy zero wiping" not in by_name
+    assert set(wiping.needs) == {s for s in by_name if s.startswith("train policy") and s.endswith(" wiping")}
+    assert "train policy no_adaptive_gate wiping" in wiping.needs and "ablations" not in swiping.command.arguments
+    assert wiping.command.arguments["ablations"] == ",".join(cfg["pipeline"]["ablations"])
+    assert wiping.command.arguments["out"] == Path("results/pipeline/wiping") and wiping.command.arguments["workers"] == 1
+    assert by_name["report"].command.arguments["results"] == [Path("results/pipeline") / s
+                                                              for s in cfg["pipeline"]["settings"]]
+    assert by_name["train wm (wrench)"].group == 0 < by_name["train policy dp wiping"].group == wiping.group
+    assert wiping.group < swiping.group == by_name["train policy dp swiping"].group
     assert schedule.simulate(fast, 2) < schedule.simulate(slow, 2) < sum(s.estimate_s for s in slow)
 
 
-def _stage(name: str, seconds: float, parallel: bool = True, needs: tuple[str, ...] = ()) -> Stage:
-    return Stage(name, Command("x", print, {}), seconds, False, parallel, needs)
+def _stage(name: str, seconds: float, parallel: bool = True, needs: tuple[str, ...] = (), group: int = 0) -> Stage:
+    return Stage(name, Command("x", print, {}), seconds, False, parallel, needs, group=group)
 
 
-def test_the_schedule_runs_the_longest_ready_training_beside_another_and_honours_needs():
+def test_the_schedule_runs_the_lowest_group_first_then_the_longest_and_honours_needs():
     stages = [_stage("collect", 10, parallel=False), _stage("wm", 100), _stage("eval", 10, needs=("wm",)),
               _stage("policy on wm", 50, needs=("wm",)), _stage("baseline", 80), _stage("bench", 20, parallel=False)]
     # 0-10 collect; 10-110 wm beside 10-90 baseline; 110-160 policy on wm beside 110-120 eval; 160-180 bench
@@ -109,6 +118,12 @@ def test_the_schedule_runs_the_longest_ready_training_beside_another_and_honours
     assert schedule.simulate(stages, 1) == sum(s.estimate_s for s in stages)
     with pytest.raises(TfsError, match="cannot start"):
         schedule.simulate([_stage("a", 1, needs=("b",)), _stage("b", 1, needs=("a",))], 2)
+    # setting by setting: setting 1's bench (group 1) starts before setting 2's longer training (group 2)
+    grouped = [_stage("a1", 10, group=1), _stage("b1", 10, group=1), _stage("a2", 30, group=2),
+               _stage("bench 1", 5, needs=("a1", "b1"), group=1), _stage("b2", 10, group=2)]
+    # 0-10 a1 beside b1; 10-15 bench 1 beside 10-40 a2; 15-25 b2: 40 in all, bench 1's records at 15
+    assert schedule.simulate(grouped, 2) == 40
+    assert schedule._next(grouped[2:], {"a1", "b1"}, {s.name for s in grouped}, 0, 2).name == "bench 1"
 
 
 def record_span(path: str, seconds: float, fail: bool = False) -> None:

@@ -100,7 +100,7 @@ def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int]], 
     if (out / PLAN).exists():
         if not plan.resume:
             raise TfsError(f"{out} already holds a benchmark: add --resume to continue it, or choose another --out")
-        summary = _merge(_read_plan(out / PLAN), summary, out)
+        summary = merge_plans(read_plan(out / PLAN), summary, out)
     elif not _blank(out):
         raise TfsError(f"{out} exists and is not a tfs bench folder: choose an empty or new --out")
     remove_temporaries(out)
@@ -119,7 +119,7 @@ def _blank(path: Path) -> bool:
     return not path.exists() or (path.name.startswith(".") and ".tmp" in path.name) or path.stat().st_size == 0
 
 
-def _read_plan(path: Path) -> dict:
+def read_plan(path: Path) -> dict:
     try:
         plan = json.loads(path.read_text())
     except (ValueError, UnicodeDecodeError):
@@ -138,9 +138,10 @@ def _plan_summary(plan: BenchPlan) -> dict:
             "cost": {}}
 
 
-def _merge(old: dict, new: dict, out: Path) -> dict:
-    """A resumed plan: refuse another preset, seed set, checkpoint or `--policy` under a name; add
-    cells and trials."""
+def merge_plans(old: dict, new: dict, out: Path) -> dict:
+    """Two plans of one benchmark (a resumed run, or the pipeline's per-setting benches into one
+    archive): refuse another preset, seed set, checkpoint or `--policy` under a name; add cells,
+    trials and cost."""
     for key in ("preset", "seed_base"):
         if old[key] != new[key]:
             raise TfsError(f"{out} was run with {key} {old[key]!r}: resume with the same (now {new[key]!r}), "
@@ -158,7 +159,8 @@ def _merge(old: dict, new: dict, out: Path) -> dict:
     merged = old | {"cells": cells, "trials": max(old["trials"], new["trials"]),
                     "methods": list(dict.fromkeys(c[0] for c in cells)),
                     "settings": list(dict.fromkeys(c[1] for c in cells)),
-                    "checkpoints": old["checkpoints"] | new["checkpoints"], "policies": policies | new["policies"]}
+                    "checkpoints": old["checkpoints"] | new["checkpoints"], "policies": policies | new["policies"],
+                    "cost": new["cost"] | old["cost"]}
     return merged
 
 

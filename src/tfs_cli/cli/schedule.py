@@ -1,10 +1,11 @@
 """How `tfs pipeline` runs its stages on the machine's cores, and the wall time that takes.
 
-A stage that runs alone (collect, validate, convert, bench, report: they use every core themselves)
+A stage that runs alone (collect, validate, convert, report: they use every core themselves)
 waits for every stage before it, and every stage after it waits for it. Between two such stages
-the training jobs run `workers` at a time, each in its own process on one thread (two single-thread
-trainings side by side do about 1.9 times the work of one, a two-thread one about 1.5 times), the
-longest ready one first, each after the stages it `needs`. `simulate` plays that schedule on the
+the jobs (trainings, evaluations, a setting's bench) run `workers` at a time, each in its own process
+on one thread (two single-thread trainings side by side do about 1.9 times the work of one, a
+two-thread one about 1.5 times), each after the stages it `needs`: of the ready ones the lowest
+`group` first (world models, then setting by setting), the longest of it first. `simulate` plays that schedule on the
 estimates, `run` plays it for real: a job's output goes to `<run folder>/stage.log` (or
 runs/logs/), and the live table shows each running job's step, rate and time left.
 """
@@ -30,8 +31,10 @@ STAGE_LOG = "stage.log"
 
 def _next(waiting: list[Stage], finished: set[str], planned: set[str], running: int, workers: int) -> Stage | None:
     """The stage to start now, if any: the first waiting stage when it runs alone and nothing runs;
-    else the longest ready training job up to the next stage that runs alone. A need outside the
-    `planned` stages (complete before this run) is met."""
+    else, of the ready jobs up to the next stage that runs alone, the longest of the lowest `group`
+    (the world models first, then a setting's trainings and its bench, setting by setting, so its
+    records are written as soon as it can be). A need outside the `planned` stages (complete before
+    this run) is met."""
     if not waiting or running >= workers:
         return None
     if not waiting[0].parallel:
@@ -42,7 +45,7 @@ def _next(waiting: list[Stage], finished: set[str], planned: set[str], running: 
             break
         group.append(stage)
     ready = [s for s in group if all(n in finished or n not in planned for n in s.needs)]
-    return max(ready, key=lambda s: s.estimate_s) if ready else None
+    return min(ready, key=lambda s: (s.group, -s.estimate_s)) if ready else None
 
 
 def simulate(stages: list[Stage], workers: int) -> float:

@@ -1,15 +1,16 @@
 """The plan of `tfs pipeline`: the whole chain in a working folder as the commands a user would type —
 collect (task demos, recovery demos, primitives) → validate → convert to the training store → train
-the world models (all four conditions) and evaluate them → train every policy → bench → report. Each
-stage calls its command's function directly. A stage whose outputs are complete is skipped, an
-unfinished one resumes, so an interrupted pipeline continues where it stopped.
+the world models (all four conditions) and evaluate them → train every policy → bench each setting →
+report. Each stage calls its command's function directly. A stage whose outputs are complete is
+skipped, an unfinished one resumes, so an interrupted pipeline continues where it stopped.
 
 Sizes come from the preset's `pipeline` section (episodes, methods, settings); the time estimates
 from rates measured on this machine (`tfs_cli.cli.calibration`), except the few small stages whose
-fixed seconds the preset's `pipeline.estimate` gives. The trainings run two at a time on one thread
-each (`tfs_cli.cli.schedule`); collect and bench run alone on every core. Every stage that runs appends its wall time
-to the workspace's stage-time log, so the measured duration of a pipeline that took several
-invocations is the sum over them.
+fixed seconds the preset's `pipeline.estimate` gives. The trainings, and each setting's bench
+once its policies are trained, run two at a time on one thread each (`tfs_cli.cli.schedule`),
+setting by setting so that a setting's records exist as early as they can; collect runs alone on
+every core. Every stage that runs appends its wall time to the workspace's stage-time log, so the
+measured duration of a pipeline that took several invocations is the sum over them.
 """
 
 from __future__ import annotations
@@ -81,6 +82,7 @@ class Stage:
     needs: tuple[str, ...] = ()    # stages it waits for besides every earlier stage that runs alone
     run: Path | None = None    # the run folder whose metrics.jsonl shows its progress
     steps: int = 0             # its training steps, for the progress
+    group: int = 0             # among ready jobs a lower group starts first: the world models, then setting by setting
 
 
 def _dataset_complete(folder: Path, episodes: int) -> bool:
@@ -146,8 +148,15 @@ def _training_s(rates: dict, steps: int, done: int, val_every: int, start_s: flo
     return start_s + left * rates["step_s"] + (left // val_every + 1) * rates["validation_s"]
 
 
-def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trials_left: int) -> float:
-    """Seconds for `trials_left` of the bench's trials (spread over its cells) on `pipeline.workers`:
+def bench_results(setting: str) -> Path:
+    """The results folder of the pipeline's bench of one setting (`tfs archive` merges them)."""
+    return WORKSPACE.pipeline_results / setting
+
+
+def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trials_left: int,
+                     workers: int | None = None) -> float:
+    """Seconds for `trials_left` of the bench's trials (spread over its cells) on `workers` (default
+    `pipeline.workers`):
     the expert runs its episode's frames, the other methods the setting's horizon, at the sim rate of
     the setting's expert episode, plus a chunk every `policy.execute` frames shared by a bench batch
     and, for methods that read a world model, its tokenizer on every frame."""
@@ -165,7 +174,7 @@ def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trial
                 trial += frames * wm_rates.get("latents_s", 0.0)
         total += trial
     per_trial = total / max(1, len(cells))
-    return trials_left * per_trial / cfg["pipeline"]["workers"]
+    return trials_left * per_trial / (workers or cfg["pipeline"]["workers"])
 
 
 def wm_runs(pipe: dict) -> list[tuple[str, int]]:
@@ -235,16 +244,25 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         stages.append(Stage(f"train policy {method} {setting}", Command("train policy", train_policy, {
             "method": method, "task": setting, "data": [store], "out": folder,
             "resume": method not in REFERENCES and _resume(folder, steps), "preset": preset_name}),
-            estimate, done, True, needs, folder, 0 if method in REFERENCES else steps))
-    trials, results = cfg["bench"]["trials"], ws.pipeline_results
-    expected, recorded = len(cells) * trials, _trials_recorded(results)
-    ablations = {"ablations": ",".join(pipe["ablations"])} if pipe["ablations"] else {}
-    stages.append(Stage("bench", Command("bench", bench, {
-        "methods": ",".join(methods), **ablations, "tasks": ",".join(pipe["settings"]), "trials": trials,
-        "out": results, "workers": workers, "preset": preset_name, "resume": (results / TRIALS).exists()}),
-        bench_estimate_s(cfg, rates, cells, expected - min(recorded, expected)), recorded >= expected))
+            estimate, done, True, needs, folder, 0 if method in REFERENCES else steps,
+            1 + pipe["settings"].index(setting)))
+    trials = cfg["bench"]["trials"]
+    for setting in pipe["settings"]:          # each setting's bench as soon as its policies are trained
+        setting_cells = [cell for cell in cells if cell[1] == setting]
+        results = bench_results(setting)
+        expected, recorded = len(setting_cells) * trials, _trials_recorded(results)
+        ablations = [a for a in pipe["ablations"] if (a, setting) in setting_cells]
+        stages.append(Stage(f"bench {setting}", Command("bench", bench, {
+            "methods": ",".join(methods), **({"ablations": ",".join(ablations)} if ablations else {}),
+            "tasks": setting, "trials": trials, "out": results, "workers": 1, "preset": preset_name,
+            "resume": (results / TRIALS).exists()}),
+            bench_estimate_s(cfg, rates, setting_cells, expected - min(recorded, expected), workers=1),
+            recorded >= expected, True,
+            tuple(f"train policy {m} {setting}" for m, _ in setting_cells if m not in NO_CHECKPOINT),
+            group=1 + pipe["settings"].index(setting)))
     stages.append(Stage("report", Command("report", report, {
-        "results": [results], "fmt": "markdown", "out": results / REPORT, "figures": results / FIGURES,
+        "results": [bench_results(s) for s in pipe["settings"]], "fmt": "markdown",
+        "out": ws.pipeline_results / REPORT, "figures": ws.pipeline_results / FIGURES,
         "with_paper": True, "wm_eval": [ws.wm_run(c, seed) / EVAL for c, seed in wm_runs(pipe)]}),
         fixed["report_s"], False))
     return stages

@@ -1,7 +1,9 @@
 """The records of a working folder, without weights: what a results folder needs for anyone to
 regenerate the tables and check how they were made (`tfs archive`).
 
-    OUT/trials.jsonl, OUT/bench.json          the bench's records (from the results folder given)
+    OUT/trials.jsonl, OUT/bench.json          the bench's records (from the results folder given, or
+                                              merged from the bench folders under it: the pipeline's
+                                              one per setting)
     OUT/runs/<run>/config.yaml, metrics.jsonl, eval.json
                                               every training run's configuration, its logged steps and
                                               (world models) its evaluation
@@ -15,12 +17,14 @@ The folder is built under a temporary name and then takes OUT's place, so it is 
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
 import shutil
 from pathlib import Path
 
+from tfs_cli.bench.records import merge_plans, read_plan
 from tfs_cli.data.manifest import MANIFEST
 from tfs_cli.errors import TfsError
 from tfs_cli.workspace import CONFIG, EVAL, METRICS, PLAN, TRIALS, Workspace
@@ -51,14 +55,44 @@ def store_record(path: Path) -> dict:
         store.close()
 
 
+def bench_folders(results: Path) -> list[Path]:
+    """The bench folders whose records go in: `results` itself, or the folders under it that hold a
+    bench (the pipeline benches each setting into `results/pipeline/<setting>`; the `latest` link
+    beside them is left out)."""
+    if (results / TRIALS).exists():
+        return [results]
+    return sorted(p.parent for p in results.glob(f"*/{PLAN}") if (p.parent / TRIALS).exists()
+                  and not p.parent.is_symlink())
+
+
+def _copy_bench(results: Path, tmp: Path) -> int:
+    """trials.jsonl and bench.json from the bench folders of `results` (several: their trials one after
+    the other, their plans merged); the trials they hold."""
+    folders = bench_folders(results)
+    if len(folders) == 1:
+        for name in (TRIALS, PLAN):
+            if (folders[0] / name).exists():
+                shutil.copy2(folders[0] / name, tmp / name)
+    elif folders:
+        with (tmp / TRIALS).open("w") as trials:
+            for folder in folders:
+                trials.writelines(f"{line}\n" for line in (folder / TRIALS).read_text().splitlines() if line.strip())
+        plans = [read_plan(folder / PLAN) for folder in folders]
+        for key in ("preset", "seed_base"):
+            for folder, plan in zip(folders[1:], plans[1:], strict=True):
+                if plan[key] != plans[0][key]:
+                    raise TfsError(f"{folder} was benched with {key} {plan[key]!r}, {folders[0]} with "
+                                   f"{plans[0][key]!r}: one archive holds one configuration, archive them apart")
+        merged = functools.reduce(lambda old, new: merge_plans(old, new, results), plans)
+        (tmp / PLAN).write_text(json.dumps(merged, indent=2) + "\n")
+    if not (tmp / TRIALS).exists():
+        return 0
+    return sum(1 for line in (tmp / TRIALS).read_text().splitlines() if line.strip())
+
+
 def _copy_records(workdir: Path, results: Path, tmp: Path) -> dict[str, int]:
     ws = Workspace(workdir / "data", workdir / "runs", workdir / "results")
-    counts = {"trials": 0, "runs": 0, "datasets": 0}
-    for name in (TRIALS, PLAN):
-        if (results / name).exists():
-            shutil.copy2(results / name, tmp / name)
-    if (tmp / TRIALS).exists():
-        counts["trials"] = sum(1 for line in (tmp / TRIALS).read_text().splitlines() if line.strip())
+    counts = {"trials": _copy_bench(results, tmp), "runs": 0, "datasets": 0}
     if ws.runs.exists():
         for config in sorted(ws.runs.rglob(CONFIG)):
             folder = config.parent
