@@ -24,7 +24,7 @@ torch.set_num_threads(1)
 # 56-value chunk far slower than flow matching. On the first task suite's swiping demos KineDex went 0.75 → 0.12
 # at 800 steps and RDP 0.38 → 0.05 at 400; the suite-v2 demos (a long approach from the start, retries) fit
 # slower: 0.78 → 0.18 and 0.35 → 0.08 at those budgets
-OVERFIT = {"kinedex": 1500, "rdp": 600}   # kinedex 1100 reached 0.23 with the 8-16-32-64 image CNN
+OVERFIT = {"kinedex": 1500, "rdp": 600}   # kinedex 1100 reached 0.23 with the test preset's 8-16-32-64 image CNN
 TOKENIZER_STEPS = 700     # 400 reached 0.38 of the held-out chunks' spread on the suite-v2 demos (0.3 before)
 
 

@@ -67,7 +67,8 @@ policy:                    # the policies (methods/tacforesight and the baseline
   vision:
     name: small_cnn        # small_cnn (trained), resnet18 (trained, GroupNorm) or dinov2_small (frozen, cached)
     dim: 64                # feature width of small_cnn
-    widths: [8, 16, 32, 64]  # small_cnn's channels per stride-2 level (multiples of 8; docs/performance.md)
+    widths: [16, 32, 64, 128]  # small_cnn's channels per stride-2 level (multiples of 8); 8-16-32-64 is 20% cheaper
+                           # per step but lowered both cells of its paired check (docs/performance.md)
     pool: spatial_softmax  # last-map pooling of the trained encoders: spatial_softmax (keeps image positions) or avg
     keypoints: 32          # spatial_softmax keypoint maps (each gives an x, y)
     crop: 0.9              # random-crop side fraction of trained encoders (centre crop at run time)

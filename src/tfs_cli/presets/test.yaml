@@ -29,6 +29,7 @@ train_wm:
 policy:
   vision:
     dim: 16
+    widths: [8, 16, 32, 64]
   horizon: 8
   execute: 4
   width: 32
