@@ -85,7 +85,8 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
     assert by_name["train wm (none, seed 2)"].command.arguments["out"] == Path("runs/wm/none-seed2")
     assert "--no-latents" in by_name["train wm (wrench, seed 1)"].command.line()     # no policy reads a seed's latents
     assert "latents" not in by_name["train wm (wrench)"].command.line()
-    assert by_name["train wm (none, seed 1)"].estimate_s < by_name["train wm (none)"].estimate_s
+    assert by_name["train wm (none, seed 1)"].estimate_s == by_name["train wm (none)"].estimate_s  # z copied, not made
+    assert by_name["train wm (wrench, seed 1)"].estimate_s < by_name["train wm (wrench)"].estimate_s
     assert "train wm (rgb, seed 1)" not in by_name and "eval wm (state, seed 1)" in by_name
     assert len(by_name["report"].command.arguments["wm_eval"]) == sum(cfg["pipeline"]["wm_seeds"].values())
     apart = {s.name: s for s in plan_stages("cpu", load_preset("cpu", ["pipeline.shared_tokenizer=false"]),

@@ -178,6 +178,34 @@ def test_a_condition_on_a_shared_tokenizer_keeps_it_and_learns(store, tmp_path, 
     assert code == 2 and "differs from this preset's" in err and "Traceback" not in err
 
 
+def test_a_run_on_a_shared_tokenizer_writes_that_tokenizers_z_and_its_own_forecasts(store, tmp_path):
+    """The none run's latents: z copied from the tokenizer's latents (not recomputed; the same numbers),
+    zhat its own predictor's, as a full recomputation gives them."""
+    import h5py
+
+    from tfs_cli.nets.tactile import TactileTokenizer
+    from tfs_cli.train.wm import write_latents
+
+    source = tmp_path / "wrench"
+    train_wm(store, preset(steps=5), "wrench", source)
+    frames = []
+    counting = torch.nn.modules.module.register_module_forward_hook(
+        lambda module, args, out: frames.append(len(args[0])) if isinstance(module, TactileTokenizer) else None)
+    try:
+        _, model = train_wm(store, preset(steps=5), "none", tmp_path / "none", tokenizer=source)
+    finally:
+        counting.remove()
+    assert frames == []                              # neither training nor its latents ran the tokenizer
+    write_latents(model, store, tmp_path / "recomputed.h5")
+    with (h5py.File(source / "latents.h5") as tokenizer, h5py.File(tmp_path / "none" / "latents.h5") as shared,
+          h5py.File(tmp_path / "recomputed.h5") as recomputed):
+        assert np.array_equal(shared["z"][()], tokenizer["z"][()])
+        np.testing.assert_allclose(shared["z"][()], recomputed["z"][()], atol=1e-5)
+        np.testing.assert_allclose(shared["zhat"][()].astype(np.float32), recomputed["zhat"][()].astype(np.float32),
+                                   atol=2e-3)
+        assert not np.array_equal(shared["zhat"][()], tokenizer["zhat"][()])     # its own predictor's forecasts
+
+
 def test_the_conditions_study_trains_the_wrench_model_first_and_shares_its_tokenizer(store, tmp_path, monkeypatch):
     from tfs_cli.checkpoints import read_config
     from tfs_cli.evaluate import conditions

@@ -216,9 +216,9 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         folder, job = ws.wm_run(condition, seed), rates["train"][wm_job(pipe, condition, seed)]
         steps = wm_cfg["steps"]
         estimate = _training_s(job, steps, done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
-        if condition in (WRENCH, "none") and seed == 0:       # the latents the policies read
-            estimate += frames * job["latents_s"]
         shared = shares_tokenizer(pipe, condition, seed)
+        if condition in (WRENCH, "none") and seed == 0 and not shared:    # the tokenizer's z the policies read
+            estimate += frames * job["latents_s"]             # (a shared run copies them: tfs_cli.train.wm)
         train_name = wm_stage(condition, seed)
         stages.append(Stage(train_name, Command("train wm", train_wm, {
             "data": [store], "condition": condition, "out": folder,

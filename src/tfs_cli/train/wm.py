@@ -77,7 +77,13 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
     finally:
         store.close()
     if latents and condition in ("wrench", "none") and rank == 0:
-        write_latents(model.cpu(), store_path, out / LATENTS, checkpoint_hash(out))
+        z = None
+        if tokenizer is not None:                  # the frozen tokenizer's z of this store, as ensure_latents checked
+            import h5py
+
+            with h5py.File(latents_file, "r") as f:
+                z = f["z"][()]
+        write_latents(model.cpu(), store_path, out / LATENTS, checkpoint_hash(out), z=z)
     return final, model
 
 
@@ -92,22 +98,29 @@ def shared_tokenizer(folder: Path, wm_cfg: dict):
 
 
 @torch.no_grad()
-def write_latents(model: TacForceWM, store_path: Path, out: Path, checkpoint: str = "", batch: int = 256) -> None:
+def write_latents(model: TacForceWM, store_path: Path, out: Path, checkpoint: str = "", batch: int = 256,
+                  z: np.ndarray | None = None) -> None:
     """Write the world model's view of every store frame t into the file `out` (the run folder's
     `latents.h5`; the store itself is never written after conversion, so any number of training
     processes can read it at once): `z` (N, D) float32, z_t; `zhat` (N, H, D) float16, the chunk
     forecast made at t (ẑ_{t−H+1+Δ .. t+Δ}) from what the run time has at t: the causal wrench
     windows, and chunks that reach before an episode's first frame repeating that frame — exactly
-    what `StreamingWM` computes. Attributes: `checkpoint` (the model file's hash) and `store` (the
-    store's fingerprint), to detect stale latents. Written to a temporary name and renamed."""
+    what `StreamingWM` computes. `z` given (a run on a frozen tokenizer: that tokenizer's latents of
+    this store) is written as it is instead of running the tokenizer over every frame again.
+    Attributes: `checkpoint` (the model file's hash) and `store` (the store's fingerprint), to detect
+    stale latents. Written to a temporary name and renamed."""
     model.eval()
     h = model.horizon
     store = TrainingStore(store_path)
     tactile, wrench = store.file["frames/obs/tactile"], store.file["frames/obs/wrench"]
     n, dim = tactile.shape[0], model.predictor.head.out_features
-    z = np.zeros((n, dim), np.float32)
-    for start in range(0, n, batch):
-        z[start: start + batch] = model.tokenizer(torch.from_numpy(tactile[start: start + batch])).numpy()
+    if z is None:
+        z = np.zeros((n, dim), np.float32)
+        for start in range(0, n, batch):
+            z[start: start + batch] = model.tokenizer(torch.from_numpy(tactile[start: start + batch])).numpy()
+    elif z.shape != (n, dim):
+        raise TfsError(f"the tokenizer's latents hold {z.shape[0]} frames of width {z.shape[1]}, the store "
+                       f"{n} of width {dim}: they are of another store")
     zhat = np.zeros((n, h, dim), np.float16)
     starts, lengths = store.episodes["start"], store.episodes["length"]
     all_wrench = torch.from_numpy(causal_wrench(wrench[()], np.repeat(starts, lengths)))
