@@ -4,6 +4,10 @@ resume; `tfs report` reads them; both read with `read_records`, which checks eac
 
 A line is complete once its newline is written: what follows the last newline is a torn write (a kill
 mid-record), left out with a warning; `tfs bench --resume` cuts it off.
+
+Beside it, `bench.json` is the benchmark's plan (preset, seed base, cells, checkpoints, cost):
+`read_plan` reads one, `merge_plans` joins two of one benchmark (a resumed run; the pipeline's
+per-setting benches in one archive).
 """
 
 from __future__ import annotations
@@ -119,3 +123,40 @@ def read_records(path: Path) -> tuple[list[dict], list[str]]:
     warnings = [f"{path} line {len(lines) + 1}: skipped a torn last line (the benchmark was stopped mid-write)"
                 ] if torn.strip() else []
     return records, warnings
+
+
+def read_plan(path: Path) -> dict:
+    """A results folder's bench.json, checked to hold a plan's keys."""
+    try:
+        plan = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError):
+        plan = None
+    if not isinstance(plan, dict) or not {"preset", "seed_base", "cells", "trials", "checkpoints", "cost"} <= set(plan):
+        raise TfsError(f"{path} is not a bench plan (damaged?): bench into another --out")
+    return plan
+
+
+def merge_plans(old: dict, new: dict, out: Path) -> dict:
+    """Two plans of one benchmark (a resumed run, or the pipeline's per-setting benches into one
+    archive): refuse another preset, seed set, checkpoint or `--policy` under a name; add cells,
+    trials and cost."""
+    for key in ("preset", "seed_base"):
+        if old[key] != new[key]:
+            raise TfsError(f"{out} was run with {key} {old[key]!r}: resume with the same (now {new[key]!r}), "
+                           "or choose another --out")
+    for cell, digest in new["checkpoints"].items():
+        if old["checkpoints"].get(cell, digest) != digest:
+            raise TfsError(f"the checkpoint of {cell} changed since {out} was started: "
+                           "bench it into another --out")
+    policies = old.get("policies", {})
+    for name, target in new["policies"].items():
+        if policies.get(name, target) != target:
+            raise TfsError(f"{out} benched {policies[name]} as {name}: resume with that --policy, or give "
+                           f"{target} another --name")
+    cells = old["cells"] + [c for c in new["cells"] if c not in old["cells"]]
+    merged = old | {"cells": cells, "trials": max(old["trials"], new["trials"]),
+                    "methods": list(dict.fromkeys(c[0] for c in cells)),
+                    "settings": list(dict.fromkeys(c[1] for c in cells)),
+                    "checkpoints": old["checkpoints"] | new["checkpoints"], "policies": policies | new["policies"],
+                    "cost": new["cost"] | old["cost"]}
+    return merged

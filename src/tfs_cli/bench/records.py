@@ -23,7 +23,7 @@ from tfs_cli import __version__
 from tfs_cli.atomic import remove_temporaries, write_json
 from tfs_cli.bench.plan import BenchPlan
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.trials import read_records
+from tfs_cli.trials import merge_plans, read_plan, read_records
 from tfs_cli.workspace import LATEST, PLAN, TRIALS
 
 if TYPE_CHECKING:
@@ -119,16 +119,6 @@ def _blank(path: Path) -> bool:
     return not path.exists() or (path.name.startswith(".") and ".tmp" in path.name) or path.stat().st_size == 0
 
 
-def read_plan(path: Path) -> dict:
-    try:
-        plan = json.loads(path.read_text())
-    except (ValueError, UnicodeDecodeError):
-        plan = None
-    if not isinstance(plan, dict) or not {"preset", "seed_base", "cells", "trials", "checkpoints", "cost"} <= set(plan):
-        raise TfsError(f"{path} is not a bench plan (damaged?): bench into another --out")
-    return plan
-
-
 def _plan_summary(plan: BenchPlan) -> dict:
     return {"tfs_version": __version__, "created": datetime.now().isoformat(timespec="seconds"),
             "preset": plan.preset_name, "seed_base": plan.seed_base, "seeds": "trial k runs seed seed_base + k",
@@ -136,32 +126,6 @@ def _plan_summary(plan: BenchPlan) -> dict:
             "cells": [list(c) for c in plan.cells], "checkpoints": plan.checkpoints,
             "policies": {name: p.target for name, p in plan.policies.items()}, "sim": plan.preset["sim"],
             "cost": {}}
-
-
-def merge_plans(old: dict, new: dict, out: Path) -> dict:
-    """Two plans of one benchmark (a resumed run, or the pipeline's per-setting benches into one
-    archive): refuse another preset, seed set, checkpoint or `--policy` under a name; add cells,
-    trials and cost."""
-    for key in ("preset", "seed_base"):
-        if old[key] != new[key]:
-            raise TfsError(f"{out} was run with {key} {old[key]!r}: resume with the same (now {new[key]!r}), "
-                           "or choose another --out")
-    for cell, digest in new["checkpoints"].items():
-        if old["checkpoints"].get(cell, digest) != digest:
-            raise TfsError(f"the checkpoint of {cell} changed since {out} was started: "
-                           "bench it into another --out")
-    policies = old.get("policies", {})
-    for name, target in new["policies"].items():
-        if policies.get(name, target) != target:
-            raise TfsError(f"{out} benched {policies[name]} as {name}: resume with that --policy, or give "
-                           f"{target} another --name")
-    cells = old["cells"] + [c for c in new["cells"] if c not in old["cells"]]
-    merged = old | {"cells": cells, "trials": max(old["trials"], new["trials"]),
-                    "methods": list(dict.fromkeys(c[0] for c in cells)),
-                    "settings": list(dict.fromkeys(c[1] for c in cells)),
-                    "checkpoints": old["checkpoints"] | new["checkpoints"], "policies": policies | new["policies"],
-                    "cost": new["cost"] | old["cost"]}
-    return merged
 
 
 def _cell_cost(summary: dict, cell: str) -> dict:

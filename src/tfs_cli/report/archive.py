@@ -24,9 +24,9 @@ import os
 import shutil
 from pathlib import Path
 
-from tfs_cli.bench.records import merge_plans, read_plan
 from tfs_cli.data.manifest import MANIFEST
 from tfs_cli.errors import TfsError
+from tfs_cli.trials import merge_plans, read_plan
 from tfs_cli.workspace import CONFIG, EVAL, METRICS, PLAN, TRIALS, Workspace
 
 RUN_FILES = (CONFIG, METRICS, EVAL)
