@@ -170,3 +170,18 @@ def test_the_calibration_is_cached_per_preset_and_measures_each_job(tmp_path, mo
     assert wm["step_s"] > 0 and wm["latents_s"] > 0 and policy["sample_s"] > 0 and policy["validation_s"] > 0
     shared = measure_job(cfg, "wm:none:shared", steps=1)      # no tokenizer in the step: a fraction of it
     assert 0 < shared["step_s"] < wm["step_s"] / 3
+
+
+def test_the_calibration_records_each_tasks_episodes_side_by_side_over_several_seeds(monkeypatch):
+    """An episode's length varies with its seed: the estimate takes the mean over EPISODE_SEEDS of them."""
+    from tfs_cli.sim.episode import Recorder
+    from tfs_cli.sim.tasks.spec import load_task_spec
+
+    cfg = load_preset("quick", ["pipeline.settings=[adjustment_p]"])
+    monkeypatch.setattr(calibration, "training_jobs", lambda pipe: [])
+    rates = calibration.calibrate(cfg, 2)
+    assert set(rates["episode"]) == {"adjustment_p", "primitives"} and rates["train"] == {}
+    recorder = Recorder(load_task_spec("adjustment_p"), cfg["sim"], rgb=True)
+    frames = [recorder.record(seed).frames for seed in range(calibration.EPISODE_SEEDS)]
+    assert rates["episode"]["adjustment_p"]["frames"] == pytest.approx(sum(frames) / len(frames))
+    assert 0 < rates["episode"]["adjustment_p"]["sim_seconds"] < rates["episode"]["adjustment_p"]["seconds"]

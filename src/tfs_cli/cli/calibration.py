@@ -2,13 +2,15 @@
 
 A short calibration (two or three minutes on two cores) runs, two at a time on one thread each — the way
 the pipeline runs its trainings — a few training steps and one validation pass of every model the
-plan trains (`tfs_cli.train.throughput`), and one expert episode of every task with the camera:
+plan trains (`tfs_cli.train.throughput`), and expert episodes of every task with the camera, two at a
+time as collect runs them (first, before any training item):
 
   train[job]      step_s, validation_s (job: a method, `wm:<condition>` or `wm:<condition>:shared`,
                   a condition trained on the wrench model's frozen tokenizer), sample_s (one chunk for
                   a bench batch: a policy's re-planning), latents_s (a world model's latents per frame)
   episode[task]   frames, seconds (simulated and written, collect's rate) and sim_seconds (the
-                  bench's sim rate) of one expert episode with the camera
+                  bench's sim rate) of an expert episode with the camera: the mean over
+                  EPISODE_SEEDS seeds (an episode's length varies with its seed by up to a third)
 
 The cache (`runs/pipeline_calibration.json`) is keyed by everything the rates depend on: the
 preset's sizes, the jobs, the machine, torch and tfs; another key measures again. Measure on a quiet
@@ -31,8 +33,9 @@ from tfs_cli.vocabulary import REFERENCES, WRENCH
 
 CALIBRATION = "pipeline_calibration.json"
 SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
-VERSION = 4                 # of what the calibration measures: another version measures again
+VERSION = 5                 # of what the calibration measures: another version measures again
 STEPS, WARMUP = 6, 2        # timed and untimed training steps per job (its rate: the median)
+EPISODE_SEEDS = 3           # expert episodes per task
 
 
 def shares_tokenizer(pipe: dict, condition: str, seed: int = 0) -> bool:
@@ -85,6 +88,7 @@ def _measure(task: tuple[str, str, dict]) -> tuple[str, str, dict]:
         from tfs_cli.train.throughput import measure_job
 
         return kind, name, measure_job(cfg, name, STEPS, WARMUP)
+    name, seed = name
     os.environ.setdefault("MUJOCO_GL", "egl")
     import tempfile
 
@@ -93,7 +97,7 @@ def _measure(task: tuple[str, str, dict]) -> tuple[str, str, dict]:
 
     recorder = Recorder(load_task_spec(name), cfg["sim"], rgb=True)
     start = time.perf_counter()
-    episode = recorder.record(0)
+    episode = recorder.record(seed)
     simulated = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder:            # collect also compresses and writes it
         write_episode(Path(folder) / "episode.h5", episode)
@@ -104,15 +108,22 @@ def _measure(task: tuple[str, str, dict]) -> tuple[str, str, dict]:
 def calibrate(cfg: dict, workers: int, progress=None) -> dict:
     """Measure every rate (module docstring) with `workers` single-thread processes."""
     pipe = cfg["pipeline"]
-    tasks = [("train", job, cfg) for job in training_jobs(pipe)]
-    tasks += [("episode", task, cfg) for task in [*pipe["settings"], "primitives"]]
+    tasks = [("episode", (task, seed), cfg) for task in [*pipe["settings"], "primitives"]
+             for seed in range(EPISODE_SEEDS)]                 # first: the workers record side by side
+    tasks += [("train", job, cfg) for job in training_jobs(pipe)]
     rates: dict = {"train": {}, "episode": {}}
+    episodes: dict[str, list[dict]] = {}
     context = multiprocessing.get_context("spawn")
     with context.Pool(max(1, workers), maxtasksperchild=4) as pool:
         for kind, name, result in pool.imap_unordered(_measure, tasks):
-            rates[kind][name] = result
+            if kind == "train":
+                rates["train"][name] = result
+            else:
+                episodes.setdefault(name, []).append(result)
             if progress is not None:
                 progress(name)
+    rates["episode"] = {task: {key: sum(r[key] for r in runs) / len(runs) for key in runs[0]}
+                        for task, runs in episodes.items()}
     return rates
 
 
