@@ -185,3 +185,18 @@ def test_the_calibration_records_each_tasks_episodes_side_by_side_over_several_s
     frames = [recorder.record(seed).frames for seed in range(calibration.EPISODE_SEEDS)]
     assert rates["episode"]["adjustment_p"]["frames"] == pytest.approx(sum(frames) / len(frames))
     assert 0 < rates["episode"]["adjustment_p"]["sim_seconds"] < rates["episode"]["adjustment_p"]["seconds"]
+
+
+def test_a_plan_without_policies_trains_and_reports_the_world_models_only(tmp_path, monkeypatch):
+    """examples/cpu_no_sensor_lag.yaml: the data collected with the sensor's latency and lag off, the
+    wrench and none world models with their seeds, Table II; no policy, no bench."""
+    example = Path(__file__).parents[1] / "examples" / "cpu_no_sensor_lag.yaml"
+    monkeypatch.chdir(tmp_path)
+    cfg = load_preset(str(example))
+    assert cfg["sim"]["tactile"]["latency_frames"] == 0 and cfg["sim"]["tactile"]["time_constant"] == 0
+    names = [s.name for s in plan_stages(str(example), cfg, fake_rates(cfg))]
+    assert not any(n.startswith(("train policy", "bench")) for n in names)
+    assert {"train wm (wrench, seed 2)", "eval wm (none, seed 2)", "report"} <= set(names)
+    assert not any("(state" in n or "(rgb" in n for n in names)
+    report = plan_stages(str(example), cfg, fake_rates(cfg))[-1].command.arguments
+    assert report["results"] == [] and len(report["wm_eval"]) == 6

@@ -247,7 +247,8 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             estimate, done, True, needs, folder, 0 if method in REFERENCES else steps,
             1 + pipe["settings"].index(setting)))
     trials = cfg["bench"]["trials"]
-    for setting in pipe["settings"]:          # each setting's bench as soon as its policies are trained
+    benched = [s for s in pipe["settings"] if any(cell[1] == s for cell in cells)]    # none: world models only
+    for setting in benched:                   # each setting's bench as soon as its policies are trained
         setting_cells = [cell for cell in cells if cell[1] == setting]
         results = bench_results(setting)
         expected, recorded = len(setting_cells) * trials, _trials_recorded(results)
@@ -261,7 +262,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             tuple(f"train policy {m} {setting}" for m, _ in setting_cells if m not in NO_CHECKPOINT),
             group=1 + pipe["settings"].index(setting)))
     stages.append(Stage("report", Command("report", report, {
-        "results": [bench_results(s) for s in pipe["settings"]], "fmt": "markdown",
+        "results": [bench_results(s) for s in benched], "fmt": "markdown",
         "out": ws.pipeline_results / REPORT, "figures": ws.pipeline_results / FIGURES,
         "with_paper": True, "wm_eval": [ws.wm_run(c, seed) / EVAL for c, seed in wm_runs(pipe)]}),
         fixed["report_s"], False))
