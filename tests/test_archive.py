@@ -58,7 +58,7 @@ def test_archive_refuses_bad_input_with_one_line(tmp_path, capsys):
 
 
 def _bench_folder(folder, setting, seed_base=100000):
-    """A setting's bench folder as `tfs bench --tasks SETTING` leaves it: its plan and one trial."""
+    """A cell's bench folder as `tfs bench --methods dp --tasks SETTING` leaves it: its plan and one trial."""
     folder.mkdir(parents=True)
     cell = f"dp/{setting}"
     (folder / "bench.json").write_text(json.dumps({
@@ -68,12 +68,12 @@ def _bench_folder(folder, setting, seed_base=100000):
     (folder / "trials.jsonl").write_text(json.dumps({"method": "dp", "setting": setting, "trial": 0}) + "\n")
 
 
-def test_archive_merges_the_pipelines_bench_of_each_setting(tmp_path, capsys):
+def test_archive_merges_the_pipelines_bench_of_each_cell(tmp_path, capsys):
     work = tmp_path / "work"
     results = work / "results" / "pipeline"
     for setting in ("wiping", "swiping"):
-        _bench_folder(results / setting, setting)
-    (results / "latest").symlink_to("wiping")                  # the link bench leaves beside its folder
+        _bench_folder(results / setting / "dp", setting)
+        (results / setting / "latest").symlink_to("dp")       # the link bench leaves beside its folder
     out = tmp_path / "results" / "cpu"
     code, _, err = run(capsys, "archive", str(work), "--out", str(out))
     assert code == 0 and "2 trials" in err, err
@@ -82,7 +82,7 @@ def test_archive_merges_the_pipelines_bench_of_each_setting(tmp_path, capsys):
     plan = json.loads((out / "bench.json").read_text())
     assert sorted(map(tuple, plan["cells"])) == [("dp", "swiping"), ("dp", "wiping")]
     assert set(plan["cost"]) == set(plan["checkpoints"]) == {"dp/swiping", "dp/wiping"}
-    _bench_folder(results / "locking", "locking", seed_base=7)     # another seed set cannot share the tables
+    _bench_folder(results / "locking" / "dp", "locking", seed_base=7)     # another seed set cannot share the tables
     code, _, err = run(capsys, "archive", str(work), "--out", str(out))
-    assert code == 2 and "with seed_base" in err and "locking with 7" in err and "Traceback" not in err
+    assert code == 2 and "with seed_base" in err and "locking/dp with 7" in err and "Traceback" not in err
     assert json.loads((out / "bench.json").read_text())["cells"] == plan["cells"]     # the old archive stands

@@ -94,16 +94,17 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
     assert apart["train wm (none)"].needs == () and apart["train wm (none)"].command.arguments["tokenizer"] is None
     assert by_name["train policy dp wiping"].needs == ()
     assert {"train policy mean wiping", "train policy replay wiping"} <= set(by_name)      # the reference rows
-    wiping, swiping = by_name["bench wiping"], by_name["bench swiping"]       # a bench per setting, beside trainings
-    assert wiping.parallel and "zero" in wiping.command.arguments["methods"] and "train policy zero wiping" not in by_name
-    assert set(wiping.needs) == {s for s in by_name if s.startswith("train policy") and s.endswith(" wiping")}
-    assert "train policy no_adaptive_gate wiping" in wiping.needs and "ablations" not in swiping.command.arguments
-    assert wiping.command.arguments["ablations"] == ",".join(cfg["pipeline"]["ablations"])
-    assert wiping.command.arguments["out"] == Path("results/pipeline/wiping") and wiping.command.arguments["workers"] == 1
-    assert by_name["report"].command.arguments["results"] == [Path("results/pipeline") / s
-                                                              for s in cfg["pipeline"]["settings"]]
-    assert by_name["train wm (wrench)"].group == 0 < by_name["train policy dp wiping"].group == wiping.group
-    assert wiping.group < swiping.group == by_name["train policy dp swiping"].group
+    dp_wiping, gate = by_name["bench dp wiping"], by_name["bench no_adaptive_gate wiping"]   # a bench per cell
+    assert dp_wiping.parallel and dp_wiping.needs == ("train policy dp wiping",)
+    assert by_name["bench zero wiping"].needs == () and "train policy zero wiping" not in by_name
+    assert gate.command.arguments["methods"] == "no_adaptive_gate" and "bench no_adaptive_gate swiping" not in by_name
+    assert dp_wiping.command.arguments["out"] == Path("results/pipeline/wiping/dp")
+    assert dp_wiping.command.arguments["workers"] == 1
+    benches = [s for s in by_name if s.startswith("bench ")]
+    assert len(benches) == len(by_name["report"].command.arguments["results"]) == len(
+        [*cfg["pipeline"]["methods"], *cfg["pipeline"]["references"], "expert"]) * 8 + len(cfg["pipeline"]["ablations"]) * 3
+    assert by_name["train wm (wrench)"].group == 0 < by_name["train policy dp wiping"].group == dp_wiping.group
+    assert dp_wiping.group < by_name["bench dp swiping"].group == by_name["train policy dp swiping"].group
     assert schedule.simulate(fast, 2) < schedule.simulate(slow, 2) < sum(s.estimate_s for s in slow)
 
 

@@ -7,6 +7,7 @@ run time and the bench all take their paths from here.
                               `-seed<s>` after it for another training seed (Table II)
     runs/policy/<m>/<s>/      a policy of method m for task setting s
     results/<name>/           a benchmark run; results/latest links the newest, results/pipeline the pipeline's
+                              (one folder per cell: results/pipeline/<setting>/<method>)
 """
 
 from __future__ import annotations
@@ -71,3 +72,7 @@ class Workspace:
     @property
     def pipeline_results(self) -> Path:
         return self.results / "pipeline"
+
+    def bench_cell(self, method: str, setting: str) -> Path:
+        """results/pipeline/<setting>/<method>: the pipeline's bench of one cell."""
+        return self.pipeline_results / setting / method

@@ -22,6 +22,16 @@ def _duration(seconds: float) -> str:
     return f"{hours}h{minutes:02d}m" if hours else f"{minutes}m{secs:02d}s"
 
 
+def _restore_unneeded_runs(records: Path, stages: list) -> bool:
+    """Restore from `records` the run records of the jobs the plan no longer needs (and of the world
+    models whose evaluation is all that needs them), so the next archive keeps them; whether any came back."""
+    from tfs_cli.cli.stages import restorable
+    from tfs_cli.report.restore import restore_run
+
+    wanted = restorable(stages) + [s for s in stages if s.recorded]
+    return any([restore_run(records, Path("."), s.run) for s in wanted if s.run is not None])
+
+
 def pipeline(
     preset: Annotated[str, typer.Option("--preset", help="quick (minutes, every stage), cpu (the full tables) or "
                                         "paper (the paper's sizes, GPUs), or a YAML file.")] = "quick",
@@ -30,26 +40,39 @@ def pipeline(
     dry_run: Annotated[bool, typer.Option("--dry-run", help="Print the plan and its time estimate, and stop.")] = False,
     recalibrate: Annotated[bool, typer.Option("--recalibrate", help="Measure the rates behind the estimate again "
                                               "(after the machine was busy while they were measured).")] = False,
+    records: Annotated[Path, typer.Option("--records", help="Continue the run archived there (`tfs archive`, e.g. "
+                                          "results/cpu) in a working folder that lacks it: its trials, logs and "
+                                          "carried weights are restored, the data collected again and checked "
+                                          "against its manifests.")] = None,
 ) -> None:
     """Run the whole chain in a working folder, skipping every stage whose outputs are complete."""
     from tfs_cli.cli import schedule
     from tfs_cli.cli.calibration import load_or_calibrate
     from tfs_cli.cli.stages import WORKSPACE, measured_times, plan_stages, record_stage_time
+    from tfs_cli.report import restore
 
     cfg = load_preset(preset)
+    records = records.resolve() if records is not None else None
     out.mkdir(parents=True, exist_ok=True)
     os.chdir(out)
     preset_arg = preset if preset in ("test", "quick", "cpu", "paper") else str(Path(preset).resolve())
     console = Console()
     workers = cfg["pipeline"]["workers"]
+    if records is not None:
+        counts = restore.restore(records, Path("."))
+        console.print(f"restored from {records}: {counts['trials']} trials, {counts['logs']} logs, "
+                      f"{counts['carried']} runs with their weights")
     rates = load_or_calibrate(cfg, WORKSPACE.runs, workers, console, again=recalibrate)
     stages = plan_stages(preset_arg, cfg, rates)
+    while records is not None and _restore_unneeded_runs(records, stages):
+        stages = plan_stages(preset_arg, cfg, rates)           # what the restored records make unneeded
     estimates = {s.name: s.estimate_s for s in stages}
     table = Table(title=f"tfs pipeline --preset {preset} in {Path.cwd()}")
     for column in ("stage", "command", "estimate"):
         table.add_column(column)
     for stage in stages:
-        table.add_row(stage.name, stage.command.line(), "done" if stage.done else _duration(stage.estimate_s))
+        table.add_row(stage.name, stage.command.line(), "not needed (recorded)" if stage.recorded
+                      else "done" if stage.done else _duration(stage.estimate_s))
     console.print(table)
     left = [s for s in stages if not s.done]
     console.print(f"to run: {len(left)} of {len(stages)} stages, about {_duration(schedule.simulate(left, workers))} "
@@ -70,6 +93,10 @@ def pipeline(
         start, status = time.perf_counter(), "interrupted"
         try:
             stage.command()
+            if records is not None and stage.command.words == "collect":     # the records' data, made again
+                restore.check_dataset(records, stage.command.arguments["out"])
+            if records is not None and stage.command.words == "convert":
+                restore.check_store(records, stage.command.arguments["out"])
             status = "ran"
         except typer.Exit:              # `tfs validate` found problems: it has listed them, and the chain goes on
             status = "ran"
@@ -90,7 +117,8 @@ def pipeline(
         result.add_column(column)
     for stage in stages:
         seconds = ran.get(stage.name)
-        result.add_row(stage.name, "skipped (complete)" if stage.done else "ran",
+        result.add_row(stage.name, "skipped (recorded)" if stage.recorded else "skipped (complete)" if stage.done
+                       else "ran",
                        "–" if stage.done else _duration(estimates[stage.name]),
                        _duration(seconds) if seconds else "–",
                        f"{seconds / estimates[stage.name]:.2f}" if seconds and estimates[stage.name] > 0 else "–",

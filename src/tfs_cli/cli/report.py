@@ -127,16 +127,21 @@ def archive(
                                                     "exists.")] = None,
     results: Annotated[Path, typer.Option("--results", help="The bench's results folder whose trials go in "
                                                             "(default: WORKDIR/results/pipeline).")] = None,
+    carry: Annotated[list[Path], typer.Option("--carry", help="A run folder, relative to WORKDIR, whose weights go "
+                                              "in too (repeatable), e.g. runs/wm/default: the world model a pipeline "
+                                              "continued with `--records OUT` on another machine still needs.")] = None,
 ) -> None:
-    """Copy a working folder's records, without weights, into a results folder: the bench's trials, every
-    run's config.yaml, metrics.jsonl and eval.json, the datasets' manifests, the store's hashes, the
-    pipeline's stage log. `tfs report OUT` then prints every table from it."""
+    """Copy a working folder's records, without weights (but the runs --carry names), into a results
+    folder: the bench's trials, every run's config.yaml, metrics.jsonl and eval.json, the datasets'
+    manifests, the store's hashes, the pipeline's stage log. `tfs report OUT` then prints every table
+    from it; `tfs pipeline --records OUT` continues the run from it on another machine."""
     from tfs_cli.report.archive import archive as write_archive
 
     if out is None:
         raise TfsError("give --out, the results folder to write (e.g. --out results/cpu)")
     results = results or Workspace(workdir / "data", workdir / "runs", workdir / "results").pipeline_results
-    counts = write_archive(workdir, results, out)
+    counts = write_archive(workdir, results, out, carry or [])
+    weights = f"the weights of {', '.join(map(str, carry))}" if carry else "no weights"
     Console(stderr=True, highlight=False).print(
         f"wrote {escape(str(out))}: {counts['trials']} trials, {counts['runs']} runs, {counts['datasets']} datasets "
-        f"(no weights) — `tfs report {escape(str(out))} --paper` prints the tables")
+        f"({escape(weights)}) — `tfs report {escape(str(out))} --paper` prints the tables")

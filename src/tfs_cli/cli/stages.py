@@ -83,6 +83,7 @@ class Stage:
     run: Path | None = None    # the run folder whose metrics.jsonl shows its progress
     steps: int = 0             # its training steps, for the progress
     group: int = 0             # among ready jobs a lower group starts first: the world models, then setting by setting
+    recorded: bool = False     # skipped though its outputs are absent: every stage that needs it is done
 
 
 def _dataset_complete(folder: Path, episodes: int) -> bool:
@@ -146,11 +147,6 @@ def _training_s(rates: dict, steps: int, done: int, val_every: int, start_s: flo
     """Seconds for the steps left of a run: its process's start, the steps and their validation passes."""
     left = max(0, steps - done)
     return start_s + left * rates["step_s"] + (left // val_every + 1) * rates["validation_s"]
-
-
-def bench_results(setting: str) -> Path:
-    """The results folder of the pipeline's bench of one setting (`tfs archive` merges them)."""
-    return WORKSPACE.pipeline_results / setting
 
 
 def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trials_left: int,
@@ -228,7 +224,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
         stages.append(Stage(f"eval {train_name[len('train '):]}", Command("eval wm", eval_wm, {
             "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL}), fixed["job_start_s"] + fixed["eval_wm_s"],
-            (folder / EVAL).exists(), True, (train_name,)))
+            (folder / EVAL).exists(), True, (train_name,), folder))
     methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells
     steps = policy_cfg["steps"]
@@ -247,24 +243,48 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             estimate, done, True, needs, folder, 0 if method in REFERENCES else steps,
             1 + pipe["settings"].index(setting)))
     trials = cfg["bench"]["trials"]
-    benched = [s for s in pipe["settings"] if any(cell[1] == s for cell in cells)]    # none: world models only
-    for setting in benched:                   # each setting's bench as soon as its policies are trained
-        setting_cells = [cell for cell in cells if cell[1] == setting]
-        results = bench_results(setting)
-        expected, recorded = len(setting_cells) * trials, _trials_recorded(results)
-        ablations = [a for a in pipe["ablations"] if (a, setting) in setting_cells]
-        stages.append(Stage(f"bench {setting}", Command("bench", bench, {
-            "methods": ",".join(methods), **({"ablations": ",".join(ablations)} if ablations else {}),
-            "tasks": setting, "trials": trials, "out": results, "workers": 1, "preset": preset_name,
+    for method, setting in cells:             # each cell's bench as soon as its policy is trained
+        results = ws.bench_cell(method, setting)
+        recorded = _trials_recorded(results)
+        stages.append(Stage(f"bench {method} {setting}", Command("bench", bench, {
+            "methods": method, "tasks": setting, "trials": trials, "out": results, "workers": 1, "preset": preset_name,
             "resume": (results / TRIALS).exists()}),
-            bench_estimate_s(cfg, rates, setting_cells, expected - min(recorded, expected), workers=1),
-            recorded >= expected, True,
-            tuple(f"train policy {m} {setting}" for m, _ in setting_cells if m not in NO_CHECKPOINT),
+            bench_estimate_s(cfg, rates, [(method, setting)], trials - min(recorded, trials), workers=1),
+            recorded >= trials, True, () if method in NO_CHECKPOINT else (f"train policy {method} {setting}",),
             group=1 + pipe["settings"].index(setting)))
     stages.append(Stage("report", Command("report", report, {
-        "results": [bench_results(s) for s in benched], "fmt": "markdown",
+        "results": [ws.bench_cell(m, s) for m, s in cells], "fmt": "markdown",
         "out": ws.pipeline_results / REPORT, "figures": ws.pipeline_results / FIGURES,
         "with_paper": True, "wm_eval": [ws.wm_run(c, seed) / EVAL for c, seed in wm_runs(pipe)]}),
         fixed["report_s"], False))
+    return _skip_unneeded(stages)
+
+
+def users(stages: list[Stage], stage: Stage) -> list[Stage]:
+    """The stages that need `stage`."""
+    return [s for s in stages if stage.name in s.needs]
+
+
+def _skip_unneeded(stages: list[Stage]) -> list[Stage]:
+    """Mark `recorded` (and done) every job not done whose users are all done — a policy whose cell is
+    benched, a world model whose evaluation and policies are: on a machine that continues a run from its
+    records (`tfs pipeline --records`), their weights need not be made again; and the data stages
+    before the jobs when every job is done."""
+    for stage in reversed(stages):                      # a stage's users come after it
+        needed_by = users(stages, stage)
+        if stage.parallel and not stage.done and needed_by and all(s.done for s in needed_by):
+            stage.done = stage.recorded = True
+    jobs = [s for s in stages if s.parallel]
+    if jobs and all(s.done for s in jobs):
+        for stage in stages[:stages.index(jobs[0])]:    # collect, validate, convert
+            stage.done = stage.recorded = True
     return stages
+
+
+def restorable(stages: list[Stage]) -> list[Stage]:
+    """The jobs not done whose records may come back from an archive: every user not done writes into
+    the job's own run folder (a world model's evaluation) — with that record restored, nothing needs
+    the job."""
+    return [s for s in stages if s.parallel and not s.done and s.run is not None and s.steps
+            and all(u.done or u.run == s.run for u in users(stages, s))]
 

@@ -11,6 +11,8 @@ regenerate the tables and check how they were made (`tfs archive`).
                                               the pipeline's stage log and its measured rates
     OUT/data/<task>/dataset.json              every dataset's manifest (episodes, seeds, presets)
     OUT/data/store.json                       the training store's fingerprint, sha256 and size
+    OUT/carry/<run>/                          with --carry: the weights of a run a resumed pipeline still
+                                              needs (`tfs pipeline --records`, tfs_cli.report.restore)
 
 The folder is built under a temporary name and then takes OUT's place, so it is never half written.
 """
@@ -26,6 +28,7 @@ from pathlib import Path
 
 from tfs_cli.data.manifest import MANIFEST
 from tfs_cli.errors import TfsError
+from tfs_cli.report.restore import carry
 from tfs_cli.trials import merge_plans, read_plan
 from tfs_cli.workspace import CONFIG, EVAL, METRICS, PLAN, TRIALS, Workspace
 
@@ -56,12 +59,12 @@ def store_record(path: Path) -> dict:
 
 
 def bench_folders(results: Path) -> list[Path]:
-    """The bench folders whose records go in: `results` itself, or the folders under it that hold a
-    bench (the pipeline benches each setting into `results/pipeline/<setting>`; the `latest` link
-    beside them is left out)."""
+    """The bench folders whose records go in: `results` itself, or the folders under it, at any depth,
+    that hold a bench (the pipeline benches each cell into `results/pipeline/<setting>/<method>`; the
+    `latest` links beside them are left out)."""
     if (results / TRIALS).exists():
         return [results]
-    return sorted(p.parent for p in results.glob(f"*/{PLAN}") if (p.parent / TRIALS).exists()
+    return sorted(p.parent for p in results.glob(f"**/{PLAN}") if (p.parent / TRIALS).exists()
                   and not p.parent.is_symlink())
 
 
@@ -120,9 +123,10 @@ def _copy_records(workdir: Path, results: Path, tmp: Path) -> dict[str, int]:
     return counts
 
 
-def archive(workdir: Path, results: Path, out: Path) -> dict[str, int]:
-    """Copy the records of `workdir` (and the bench records of `results`) into `out`, replacing it;
-    returns how many trials, runs and datasets it holds."""
+def archive(workdir: Path, results: Path, out: Path, carried: list[Path] = ()) -> dict[str, int]:
+    """Copy the records of `workdir` (and the bench records of `results`) into `out`, replacing it,
+    with the weights of the `carried` runs (paths relative to `workdir`); returns how many trials, runs
+    and datasets it holds."""
     if not workdir.is_dir():
         raise TfsError(f"{workdir} is not a folder: give the working folder of `tfs pipeline` (or of your commands)")
     if out.resolve() == results.resolve():
@@ -132,6 +136,8 @@ def archive(workdir: Path, results: Path, out: Path) -> dict[str, int]:
     tmp.mkdir(parents=True)
     try:
         counts = _copy_records(workdir, results, tmp)
+        for run in carried:
+            carry(workdir, run, tmp)
         if not any(counts.values()):
             raise TfsError(f"{workdir} holds no records (no trials under {results}, no runs, no datasets): "
                            "give the working folder the pipeline ran in")

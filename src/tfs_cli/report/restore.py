@@ -1,0 +1,182 @@
+"""Continue an archived run on a machine that lacks its working folder (`tfs pipeline --records`): the
+inverse of `tfs archive`. What the records hold is copied back into the working folder, so the plan
+skips what they show done, and what is made again is checked against them.
+
+    OUT/trials.jsonl, bench.json    split into the pipeline's cell folders, results/pipeline/<setting>/<method>
+    OUT/runs/pipeline_*             the stage log and the calibration, where the working folder has none
+    OUT/carry/<run>/                the weights `tfs archive --carry` kept of a run still needed (a world
+                                    model the remaining policies read), with that run's records
+    OUT/runs/<run>/                 a run's config.yaml, metrics.jsonl and eval.json, restored once the plan
+                                    no longer needs the run (`restore_run`) so the next archive keeps them
+
+Data are never archived: the pipeline collects them again, and `check_dataset` / `check_store` refuse
+data that differ from the records' manifests and store fingerprint (the collect is deterministic).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections import defaultdict
+from pathlib import Path
+
+from tfs_cli.atomic import atomic_path, write_json
+from tfs_cli.data.manifest import MANIFEST
+from tfs_cli.errors import TfsError
+from tfs_cli.trials import read_plan, read_records
+from tfs_cli.workspace import CONFIG, EVAL, METRICS, MODEL, PLAN, STATE, TRAIN_WEIGHTS, TRIALS, Workspace
+
+CARRY = "carry"                                  # OUT/carry/<run relative to the working folder>/
+WEIGHTS = (MODEL, TRAIN_WEIGHTS, STATE)          # what --carry keeps of a run
+RUN_RECORDS = (CONFIG, METRICS, EVAL)
+EPISODE_KEYS = ("seed", "success", "score", "frames", "events", "estimate_error")
+
+
+def workspace(workdir: Path) -> Workspace:
+    return Workspace(workdir / "data", workdir / "runs", workdir / "results")
+
+
+def _check_records(records: Path) -> None:
+    if not (records / "runs").is_dir() and not (records / TRIALS).exists():
+        raise TfsError(f"--records {records} holds no archive (no runs/, no trials.jsonl): give the folder "
+                       "`tfs archive --out` wrote, e.g. results/cpu")
+
+
+def _cell_plan(plan: dict, method: str, setting: str) -> dict:
+    key = f"{method}/{setting}"
+    return plan | {"methods": [method], "settings": [setting], "cells": [[method, setting]],
+                   "checkpoints": {k: v for k, v in plan["checkpoints"].items() if k == key},
+                   "policies": {k: v for k, v in plan.get("policies", {}).items() if k == method},
+                   "cost": {k: v for k, v in plan["cost"].items() if k == key}}
+
+
+def restore_cells(records: Path, workdir: Path) -> int:
+    """Write the records' trials into the pipeline's cell folders that hold none; the trials restored."""
+    records_trials, _ = read_records(records / TRIALS)
+    if not records_trials:
+        return 0
+    plan = read_plan(records / PLAN)
+    by_cell: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for record in records_trials:
+        by_cell[record["method"], record["setting"]].append(record)
+    restored = 0
+    for (method, setting), cell_trials in by_cell.items():
+        folder = workspace(workdir).bench_cell(method, setting)
+        if (folder / TRIALS).exists():
+            continue
+        folder.mkdir(parents=True, exist_ok=True)
+        write_json(folder / PLAN, _cell_plan(plan, method, setting))
+        with atomic_path(folder / TRIALS) as tmp:
+            tmp.write_text("".join(json.dumps(r) + "\n" for r in cell_trials))
+        restored += len(cell_trials)
+    return restored
+
+
+def _copy(source: Path, target: Path) -> None:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(target) as tmp:
+        shutil.copy2(source, tmp)
+
+
+def restore_logs(records: Path, workdir: Path) -> list[str]:
+    """The stage log and the calibration, where the working folder has none; the names restored."""
+    ws, restored = workspace(workdir), []
+    for log in (ws.stage_times, ws.runs / "pipeline_calibration.json"):
+        source = records / "runs" / log.name
+        if source.exists() and not log.exists():
+            _copy(source, log)
+            restored.append(log.name)
+    return restored
+
+
+def restore_run(records: Path, workdir: Path, run: Path) -> bool:
+    """Copy the records of `run` (relative to the working folder, e.g. runs/policy/dp/wiping) into a
+    working folder that lacks it; whether anything was copied."""
+    source, target = records / run, workdir / run
+    if not source.is_dir() or target.exists():
+        return False
+    tmp = target.with_name(f".{target.name}.restoring")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    for name in RUN_RECORDS:
+        if (source / name).exists():
+            shutil.copy2(source / name, tmp / name)
+    tmp.rename(target)
+    return True
+
+
+def restore_carried(records: Path, workdir: Path) -> list[Path]:
+    """Every run the records carry weights of, with its records, where the working folder lacks it;
+    the runs restored (relative paths)."""
+    carried = records / CARRY
+    restored = []
+    folders = sorted({p.parent for name in WEIGHTS for p in carried.rglob(name)}) if carried.is_dir() else []
+    for folder in folders:
+        run = folder.relative_to(carried)
+        target = workdir / run
+        if (target / MODEL).exists() or (target / STATE).exists():
+            continue
+        restore_run(records, workdir, run)
+        for name in WEIGHTS:
+            if (folder / name).exists():
+                _copy(folder / name, target / name)
+        restored.append(run)
+    return restored
+
+
+def carry(workdir: Path, run: Path, tmp: Path) -> None:
+    """Copy the weights of `run` (relative to `workdir`) into an archive being written at `tmp`."""
+    source = workdir / run
+    if not (source / MODEL).exists() and not (source / STATE).exists():
+        raise TfsError(f"--carry {run}: {source} holds no weights ({MODEL} or {STATE}): give a run folder "
+                       "relative to the working folder, e.g. runs/wm/default")
+    target = tmp / CARRY / run
+    target.mkdir(parents=True, exist_ok=True)
+    for name in WEIGHTS:
+        if (source / name).exists():
+            shutil.copy2(source / name, target / name)
+
+
+def restore(records: Path, workdir: Path) -> dict[str, int]:
+    """Restore the records' trials, logs and carried runs into `workdir` (what it lacks); counts."""
+    _check_records(records)
+    return {"trials": restore_cells(records, workdir), "logs": len(restore_logs(records, workdir)),
+            "carried": len(restore_carried(records, workdir))}
+
+
+def _episodes(manifest: Path) -> list[dict]:
+    return [{k: e.get(k) for k in EPISODE_KEYS} for e in json.loads(manifest.read_text())["episodes"]]
+
+
+def check_dataset(records: Path, folder: Path) -> None:
+    """Refuse a re-collected dataset whose episodes differ from the records' manifest of it."""
+    recorded = records / "data" / folder.name / MANIFEST
+    if not recorded.exists():
+        return
+    old, new = _episodes(recorded), _episodes(folder / MANIFEST)
+    for before, now in zip(old, new, strict=False):
+        if before != now:
+            field = next(k for k in EPISODE_KEYS if before[k] != now[k])
+            raise TfsError(f"{folder} differs from the records' {recorded} (episode of seed {now['seed']}: {field} "
+                           f"{now[field]!r}, recorded {before[field]!r}): these records were made on other data; "
+                           "archive this run into another folder")
+    if len(new) < len(old):
+        raise TfsError(f"{folder} holds {len(new)} episodes, the records' {recorded} {len(old)}: collect them all")
+
+
+def check_store(records: Path, store: Path) -> None:
+    """Refuse a rebuilt training store whose content fingerprint differs from the records' one."""
+    from tfs_cli.data.store import TrainingStore
+
+    recorded = records / "data" / "store.json"
+    if not recorded.exists():
+        return
+    expected = json.loads(recorded.read_text())["fingerprint"]
+    opened = TrainingStore(store)
+    try:
+        fingerprint = opened.fingerprint
+    finally:
+        opened.close()
+    if fingerprint != expected:
+        raise TfsError(f"{store} has fingerprint {fingerprint}, the records' {recorded} {expected}: the records "
+                       "were made on another store; archive this run into another folder")
