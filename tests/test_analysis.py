@@ -113,6 +113,9 @@ def test_cli_eval_wm_figures(demos, tmp_path, capsys):
     assert timeline["checkpoint_step"] == 20 and timeline["perfect_forecast_lead_ms"] == pytest.approx(2000 / 30)
     assert all(e["split"] == "train" and e["transitions"] for e in timeline["episodes"])
     assert timeline["all_episodes"]["wiping"]["n_episodes"] == 1
+    leads = timeline["all_episodes"]["locking"]["leads_ms"]            # every transition's lead, for intervals
+    assert [e["episode"] for e in leads] == [timeline["episodes"][0]["episode"]]
+    assert leads[0]["leads_ms"] == [t["lead_ms"] for t in timeline["episodes"][0]["transitions"]]
     assert timeline["n_transitions"] == sum(len(e["transitions"]) for e in timeline["episodes"])
     assert tsne["kinds"] == {"press": 2, "slide": 2, "twist": 2} and tsne["split"].startswith("all")
     assert "fig5a: anticipation lead" in stdout and "fig5b: silhouette" in stdout

@@ -45,6 +45,8 @@ def test_an_archive_with_carried_weights_restores_the_cells_logs_and_that_run(tm
     for method, setting in (("dp", "wiping"), ("expert", "wiping"), ("dp", "swiping")):
         _bench_cell(work, method, setting, 3)
     _run(work / "runs" / "wm" / "default", weights=True)
+    (work / "runs" / "wm" / "default" / "figures").mkdir()
+    (work / "runs" / "wm" / "default" / "figures" / "fig5a.json").write_text('{"mean_lead_ms": 100.0}')
     _run(work / "runs" / "policy" / "dp" / "wiping", weights=True)
     (work / "runs" / "pipeline_stage_times.jsonl").write_text('{"stage": "collect wiping", "wall_s": 1.0}\n')
     (work / "runs" / "pipeline_calibration.json").write_text('{"rates": {}}\n')
@@ -66,6 +68,7 @@ def test_an_archive_with_carried_weights_restores_the_cells_logs_and_that_run(tm
             f"{method}/{setting}"}
     wm = fresh / "runs" / "wm" / "default"
     assert (wm / "state.pt").read_bytes() == b"optimizer" and (wm / "metrics.jsonl").read_text() == '{"step": 500}\n'
+    assert (wm / "figures" / "fig5a.json").read_text() == '{"mean_lead_ms": 100.0}'        # Fig. 5's record too
     assert not (fresh / "runs" / "policy").exists()          # a run without weights comes back only when unneeded
     assert restore(archived, fresh) == {"trials": 0, "logs": 0, "carried": 0}       # nothing twice
     assert restore_run(archived, fresh, Path("runs/policy/dp/wiping"))

@@ -23,11 +23,13 @@ def latent_metrics(predicted: torch.Tensor, target: torch.Tensor) -> dict[str, f
     return {"mse": mse, "rel_mse": mse / max(variance, 1e-12), "cosine": cosine, "kl_sym": kl}
 
 
-def forecast_metrics(model, sampler, batches: int, size: int, device: torch.device) -> dict:
+def forecast_metrics(model, sampler, batches: int, size: int, device: torch.device, per_window: bool = False) -> dict:
     """Latent metrics of a `TacForceWM`'s forecast on a `WindowSampler`'s windows, and of the copy baseline.
 
     The copy baseline forecasts each frame t + Δ as the latent of frame t; `skill` is
-    1 − MSE / copy MSE, positive when the model beats copying the present.
+    1 − MSE / copy MSE, positive when the model beats copying the present. `per_window` adds
+    `window_mse` (batches·size,): each window's MSE in batch order, whose mean is `mse` — the same
+    windows for every model on one sampler seed, so two runs on one tokenizer compare window by window.
     """
     model.eval()
     predicted, target, copied = [], [], []
@@ -38,11 +40,12 @@ def forecast_metrics(model, sampler, batches: int, size: int, device: torch.devi
             predicted.append(zhat.float().cpu())
             target.append(z[:, model.offset: model.offset + model.horizon].float().cpu())
             copied.append(z[:, : model.horizon].float().cpu())
-    target = torch.cat(target)
-    metrics = latent_metrics(torch.cat(predicted), target)
+    target, predicted = torch.cat(target), torch.cat(predicted)
+    metrics = latent_metrics(predicted, target)
     copy = latent_metrics(torch.cat(copied), target)
+    windows = {"window_mse": [float(f"{v:.6g}") for v in (predicted - target).pow(2).flatten(1).mean(1).tolist()]}
     return {**metrics, "copy_mse": copy["mse"], "copy_cosine": copy["cosine"],
-            "skill": 1.0 - metrics["mse"] / max(copy["mse"], 1e-12)}
+            "skill": 1.0 - metrics["mse"] / max(copy["mse"], 1e-12), **(windows if per_window else {})}
 
 
 @torch.no_grad()

@@ -7,7 +7,7 @@ mid-record), left out with a warning; `tfs bench --resume` cuts it off.
 
 Beside it, `bench.json` is the benchmark's plan (preset, seed base, cells, checkpoints, cost):
 `read_plan` reads one, `merge_plans` joins two of one benchmark (a resumed run; the pipeline's
-per-setting benches in one archive).
+per-cell benches in one archive).
 """
 
 from __future__ import annotations
@@ -137,7 +137,7 @@ def read_plan(path: Path) -> dict:
 
 
 def merge_plans(old: dict, new: dict, out: Path) -> dict:
-    """Two plans of one benchmark (a resumed run, or the pipeline's per-setting benches into one
+    """Two plans of one benchmark (a resumed run, or the pipeline's per-cell benches into one
     archive): refuse another preset, seed set, checkpoint or `--policy` under a name; add cells,
     trials and cost."""
     for key in ("preset", "seed_base"):

@@ -35,14 +35,14 @@ def eval_wm(
         raise TfsError("--split must be valid or train")
     store_file(data)
     metrics = run_eval(ckpt, data, split)
-    Console().print(json.dumps(metrics, indent=2))
-    if as_json is not None:
-        write_json(as_json, metrics)
+    Console().print(json.dumps({k: v for k, v in metrics.items() if k != "window_mse"}, indent=2))
     if figures is not None:
         from tfs_cli.evaluate.figures import describe_wm_figures, wm_figures
 
         for line in describe_wm_figures(wm_figures(ckpt, data, figures), data, figures):
             Console().print(line)
+    if as_json is not None:                      # last: the pipeline takes it for the evaluation's end
+        write_json(as_json, metrics)
 
 
 @eval_app.command("policy", help="Fig. 6: the policy's tactile-guided gate over one episode's tactile resultant.")

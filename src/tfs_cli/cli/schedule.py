@@ -2,7 +2,7 @@
 
 A stage that runs alone (collect, validate, convert, report: they use every core themselves)
 waits for every stage before it, and every stage after it waits for it. Between two such stages
-the jobs (trainings, evaluations, a setting's bench) run `workers` at a time, each in its own process
+the jobs (trainings, evaluations, a cell's bench) run `workers` at a time, each in its own process
 on one thread (two single-thread trainings side by side do about 1.9 times the work of one, a
 two-thread one about 1.5 times), each after the stages it `needs`: of the ready ones the lowest
 `group` first (world models, then setting by setting), the longest of it first. `simulate` plays that schedule on the
@@ -32,7 +32,7 @@ STAGE_LOG = "stage.log"
 def _next(waiting: list[Stage], finished: set[str], planned: set[str], running: int, workers: int) -> Stage | None:
     """The stage to start now, if any: the first waiting stage when it runs alone and nothing runs;
     else, of the ready jobs up to the next stage that runs alone, the longest of the lowest `group`
-    (the world models first, then a setting's trainings and its bench, setting by setting, so its
+    (the world models first, then a setting's trainings and its cells' benches, setting by setting, so its
     records are written as soon as it can be). A need outside the `planned` stages (complete before
     this run) is met."""
     if not waiting or running >= workers:

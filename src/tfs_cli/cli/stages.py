@@ -6,10 +6,11 @@ skipped, an unfinished one resumes, so an interrupted pipeline continues where i
 
 Sizes come from the preset's `pipeline` section (episodes, methods, settings); the time estimates
 from rates measured on this machine (`tfs_cli.cli.calibration`), except the few small stages whose
-fixed seconds the preset's `pipeline.estimate` gives. The trainings, and each setting's bench
-once its policies are trained, run two at a time on one thread each (`tfs_cli.cli.schedule`),
-setting by setting so that a setting's records exist as early as they can; collect runs alone on
-every core. Every stage that runs appends its wall time to the workspace's stage-time log, so the
+fixed seconds the preset's `pipeline.estimate` gives. The trainings, and each cell's bench once
+its policy is trained, run two at a time on one thread each (`tfs_cli.cli.schedule`), setting by
+setting so that a cell's records exist as early as they can; collect runs alone on every core. A job
+whose users are all done is skipped (`recorded`): what continuing a run from its archived records
+leaves (`tfs pipeline --records`, tfs_cli.report.restore). Every stage that runs appends its wall time to the workspace's stage-time log, so the
 measured duration of a pipeline that took several invocations is the sum over them.
 """
 
@@ -223,7 +224,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, 0),) if shared else (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
         stages.append(Stage(f"eval {train_name[len('train '):]}", Command("eval wm", eval_wm, {
-            "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL}), fixed["job_start_s"] + fixed["eval_wm_s"],
+            "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL, "figures": folder / FIGURES}), fixed["job_start_s"] + fixed["eval_wm_s"],
             (folder / EVAL).exists(), True, (train_name,), folder))
     methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells

@@ -66,7 +66,10 @@ def wm_figures(folder: Path, store_path: Path, out_dir: Path) -> dict:
         hz = shown[0]["frame_hz"]
         summaries["fig5a"] = {**run, "offset_frames": model.offset, "perfect_forecast_lead_ms": _ms(model.offset, hz),
                               **lead_summary(shown), "episodes": [timeline_summary(t) for t in shown],
-                              "all_episodes": {task: {"split": t[0]["split"], **lead_summary(t)}
+                              "all_episodes": {task: {"split": t[0]["split"], **lead_summary(t),
+                                                      "leads_ms": [{"episode": e["episode"],
+                                                                    "leads_ms": [_ms(v, hz) for v in e["leads"]]}
+                                                                   for e in t]}
                                                for task, t in per_task.items() if t}}
         panels = [{"title": f"{t['task']} (episode {t['episode']}, {t['split']}) · PC 1 of z explains "
                             f"{100 * t['explained_variance']:.0f}%", "time": np.arange(len(t["current"])) / hz,

@@ -17,8 +17,8 @@ SEED = 12345                # the windows drawn, the same for every run evaluate
 
 
 def eval_wm(folder: Path, store_path: Path, split: str, batches: int = 32, size: int = 32) -> dict:
-    """The metrics (`tfs_cli.metrics.forecast_metrics`) over `batches` x `size` windows of `split`, with
-    what they were computed on."""
+    """The metrics (`tfs_cli.metrics.forecast_metrics`, with each window's MSE) over `batches` x `size`
+    windows of `split`, with what they were computed on."""
     model = load_wm(folder)
     store = TrainingStore(store_path)
     condition = read_config(folder)["condition"]
@@ -28,7 +28,7 @@ def eval_wm(folder: Path, store_path: Path, split: str, batches: int = 32, size:
     except ValueError:
         raise TfsError(f"{store_path} has no {split} episode of {length} frames: use --split train, or rebuild the "
                        "store with a --valid-ratio above 0") from None
-    metrics = forecast_metrics(model, sampler, batches, size, torch.device("cpu"))
+    metrics = forecast_metrics(model, sampler, batches, size, torch.device("cpu"), per_window=True)
     store.close()
     return {"condition": condition, "split": split, **metrics,
             "episodes": int(len(store.split(split))), "windows": batches * size, "frames_ahead": model.offset,

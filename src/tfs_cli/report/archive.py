@@ -4,9 +4,9 @@ regenerate the tables and check how they were made (`tfs archive`).
     OUT/trials.jsonl, OUT/bench.json          the bench's records (from the results folder given, or
                                               merged from the bench folders under it: the pipeline's
                                               one per setting)
-    OUT/runs/<run>/config.yaml, metrics.jsonl, eval.json
+    OUT/runs/<run>/config.yaml, metrics.jsonl, eval.json, figures/fig5a.json, figures/fig5b.json
                                               every training run's configuration, its logged steps and
-                                              (world models) its evaluation
+                                              (world models) its evaluation and Fig. 5's summaries
     OUT/runs/pipeline_stage_times.jsonl, OUT/runs/pipeline_calibration.json
                                               the pipeline's stage log and its measured rates
     OUT/data/<task>/dataset.json              every dataset's manifest (episodes, seeds, presets)
@@ -28,11 +28,12 @@ from pathlib import Path
 
 from tfs_cli.data.manifest import MANIFEST
 from tfs_cli.errors import TfsError
-from tfs_cli.report.restore import carry
 from tfs_cli.trials import merge_plans, read_plan
-from tfs_cli.workspace import CONFIG, EVAL, METRICS, PLAN, TRIALS, Workspace
+from tfs_cli.workspace import CONFIG, EVAL, FIGURES, METRICS, MODEL, PLAN, STATE, TRAIN_WEIGHTS, TRIALS, Workspace
 
-RUN_FILES = (CONFIG, METRICS, EVAL)
+RUN_FILES = (CONFIG, METRICS, EVAL, f"{FIGURES}/fig5a.json", f"{FIGURES}/fig5b.json")   # a run's records
+CARRY = "carry"                                  # OUT/carry/<run relative to the working folder>/
+WEIGHTS = (MODEL, TRAIN_WEIGHTS, STATE)          # what --carry keeps of a run
 
 
 def sha256(path: Path, block: int = 1 << 24) -> str:
@@ -105,6 +106,7 @@ def _copy_records(workdir: Path, results: Path, tmp: Path) -> dict[str, int]:
             target.mkdir(parents=True, exist_ok=True)
             for name in RUN_FILES:
                 if (folder / name).exists():
+                    (target / name).parent.mkdir(parents=True, exist_ok=True)
                     shutil.copy2(folder / name, target / name)
             counts["runs"] += 1
         for log in (ws.stage_times, ws.runs / "pipeline_calibration.json"):
@@ -121,6 +123,19 @@ def _copy_records(workdir: Path, results: Path, tmp: Path) -> dict[str, int]:
             (tmp / "data").mkdir(exist_ok=True)
             (tmp / "data" / "store.json").write_text(json.dumps(store_record(ws.store), indent=2) + "\n")
     return counts
+
+
+def carry(workdir: Path, run: Path, tmp: Path) -> None:
+    """Copy the weights of `run` (relative to `workdir`) into an archive being written at `tmp`."""
+    source = workdir / run
+    if not (source / MODEL).exists() and not (source / STATE).exists():
+        raise TfsError(f"--carry {run}: {source} holds no weights ({MODEL} or {STATE}): give a run folder "
+                       "relative to the working folder, e.g. runs/wm/default")
+    target = tmp / CARRY / run
+    target.mkdir(parents=True, exist_ok=True)
+    for name in WEIGHTS:
+        if (source / name).exists():
+            shutil.copy2(source / name, target / name)
 
 
 def archive(workdir: Path, results: Path, out: Path, carried: list[Path] = ()) -> dict[str, int]:

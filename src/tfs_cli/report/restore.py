@@ -6,7 +6,7 @@ skips what they show done, and what is made again is checked against them.
     OUT/runs/pipeline_*             the stage log and the calibration, where the working folder has none
     OUT/carry/<run>/                the weights `tfs archive --carry` kept of a run still needed (a world
                                     model the remaining policies read), with that run's records
-    OUT/runs/<run>/                 a run's config.yaml, metrics.jsonl and eval.json, restored once the plan
+    OUT/runs/<run>/                 a run's records (config.yaml, metrics.jsonl, eval.json, Fig. 5's JSON), restored once the plan
                                     no longer needs the run (`restore_run`) so the next archive keeps them
 
 Data are never archived: the pipeline collects them again, and `check_dataset` / `check_store` refuse
@@ -23,12 +23,10 @@ from pathlib import Path
 from tfs_cli.atomic import atomic_path, write_json
 from tfs_cli.data.manifest import MANIFEST
 from tfs_cli.errors import TfsError
+from tfs_cli.report.archive import CARRY, RUN_FILES, WEIGHTS
 from tfs_cli.trials import read_plan, read_records
-from tfs_cli.workspace import CONFIG, EVAL, METRICS, MODEL, PLAN, STATE, TRAIN_WEIGHTS, TRIALS, Workspace
+from tfs_cli.workspace import MODEL, PLAN, STATE, TRIALS, Workspace
 
-CARRY = "carry"                                  # OUT/carry/<run relative to the working folder>/
-WEIGHTS = (MODEL, TRAIN_WEIGHTS, STATE)          # what --carry keeps of a run
-RUN_RECORDS = (CONFIG, METRICS, EVAL)
 EPISODE_KEYS = ("seed", "success", "score", "frames", "events", "estimate_error")
 
 
@@ -98,8 +96,9 @@ def restore_run(records: Path, workdir: Path, run: Path) -> bool:
     tmp = target.with_name(f".{target.name}.restoring")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
-    for name in RUN_RECORDS:
+    for name in RUN_FILES:
         if (source / name).exists():
+            (tmp / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(source / name, tmp / name)
     tmp.rename(target)
     return True
@@ -122,19 +121,6 @@ def restore_carried(records: Path, workdir: Path) -> list[Path]:
                 _copy(folder / name, target / name)
         restored.append(run)
     return restored
-
-
-def carry(workdir: Path, run: Path, tmp: Path) -> None:
-    """Copy the weights of `run` (relative to `workdir`) into an archive being written at `tmp`."""
-    source = workdir / run
-    if not (source / MODEL).exists() and not (source / STATE).exists():
-        raise TfsError(f"--carry {run}: {source} holds no weights ({MODEL} or {STATE}): give a run folder "
-                       "relative to the working folder, e.g. runs/wm/default")
-    target = tmp / CARRY / run
-    target.mkdir(parents=True, exist_ok=True)
-    for name in WEIGHTS:
-        if (source / name).exists():
-            shutil.copy2(source / name, target / name)
 
 
 def restore(records: Path, workdir: Path) -> dict[str, int]:
