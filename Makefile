@@ -5,7 +5,7 @@ BIN     = $(VENV)/bin
 export MUJOCO_GL ?= egl
 
 .PHONY: install test lint demo probe bench-sim bench-train bench-collect bench-experts bench-wm-conditions bench-table1 bench-references bench-behaviour \
-        docs-figures clean
+        docs-figures docs-tables clean
 
 install: $(BIN)/tfs
 
@@ -87,6 +87,10 @@ bench-behaviour: install
 # regenerate every picture in docs/img
 docs-figures: install
 	$(BIN)/python docs/figures.py
+
+# the tables of docs/benchmark.md, printed by `tfs report results/cpu --paper` from the committed records
+docs-tables: install
+	$(BIN)/python docs/tables.py
 
 clean:
 	rm -rf out .pytest_cache .ruff_cache

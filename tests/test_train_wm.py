@@ -76,6 +76,7 @@ def test_cli_train_and_eval(store, tmp_path, capsys):
                             str(tmp_path / "m.json"))
     metrics = json.loads((tmp_path / "m.json").read_text())
     assert code == 0 and metrics["condition"] == "none" and {"mse", "cosine", "kl_sym"} <= set(metrics)
+    assert metrics["train_seed"] == load_preset("test")["train_wm"]["seed"]
     assert len(metrics["window_mse"]) == metrics["windows"] and "window_mse" not in out_text     # paired tests read it
     assert np.mean(metrics["window_mse"]) == pytest.approx(metrics["mse"], rel=1e-4)
     assert run(capsys, "train", "wm", "--data", str(store), "--condition", "smell", "--out", str(tmp_path / "x"))[0] == 2

@@ -21,7 +21,8 @@ def eval_wm(folder: Path, store_path: Path, split: str, batches: int = 32, size:
     windows of `split`, with what they were computed on."""
     model = load_wm(folder)
     store = TrainingStore(store_path)
-    condition = read_config(folder)["condition"]
+    config = read_config(folder)
+    condition = config["condition"]
     length = model.horizon + model.offset
     try:
         sampler = WindowSampler(store, split, length, window_streams(condition), seed=SEED)
@@ -30,6 +31,6 @@ def eval_wm(folder: Path, store_path: Path, split: str, batches: int = 32, size:
                        "store with a --valid-ratio above 0") from None
     metrics = forecast_metrics(model, sampler, batches, size, torch.device("cpu"), per_window=True)
     store.close()
-    return {"condition": condition, "split": split, **metrics,
+    return {"condition": condition, "train_seed": config["train"]["seed"], "split": split, **metrics,
             "episodes": int(len(store.split(split))), "windows": batches * size, "frames_ahead": model.offset,
             "seed": SEED}
