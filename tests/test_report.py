@@ -272,3 +272,43 @@ def test_default_folder_and_bad_options(capsys, tmp_path, monkeypatch, argv, nee
     (tmp_path / "eval.json").write_text("{}")
     code, _, err = run(capsys, "report", *argv)
     assert code == 2 and len(err.strip().splitlines()) == 1 and needle in err
+
+
+def _wm_run(root, name, condition, seed, window_mse, leads):
+    """A run folder as the pipeline's evaluation leaves it: eval.json and Fig. 5a's record beside it."""
+    folder = root / "runs" / "wm" / name
+    (folder / "figures").mkdir(parents=True)
+    (folder / "eval.json").write_text(json.dumps({
+        "condition": condition, "train_seed": seed, "split": "valid", "mse": float(np.mean(window_mse)),
+        "cosine": 0.9, "kl_sym": 0.01, "skill": 0.2, "frames_ahead": 8, "window_mse": list(window_mse)}))
+    (folder / "figures" / "fig5a.json").write_text(json.dumps({
+        "perfect_forecast_lead_ms": 266.7,
+        "all_episodes": {"locking": {"leads_ms": [{"episode": e, "leads_ms": list(ls)} for e, ls in leads.items()]}}}))
+    return folder / "eval.json"
+
+
+def test_table_two_paired_tests_the_wrench_model_against_each_condition_of_its_seed(tmp_path, capsys, monkeypatch):
+    """Claims (a) and (b): the lead per condition and, seed by seed, wrench minus each other condition."""
+    monkeypatch.chdir(tmp_path)
+    rng = np.random.default_rng(0)
+    base = rng.uniform(0.01, 0.03, 256)
+    evals = []
+    for seed in (0, 1):
+        evals.append(_wm_run(tmp_path, f"w{seed}", "wrench", seed, base - 0.002 + rng.normal(0, 1e-4, 256),
+                             {3: [200.0, 100.0], 7: [None, 150.0]}))
+        evals.append(_wm_run(tmp_path, f"n{seed}", "none", seed, base + rng.normal(0, 1e-4, 256),
+                             {3: [100.0, 100.0], 7: [50.0, None]}))
+    evals.append(_wm_run(tmp_path, "r0", "rgb", 0, base - 0.002, {3: [200.0, 100.0], 7: [None, 150.0]}))
+    args = [arg for path in evals for arg in ("--wm-eval", str(path))]
+    code, out, err = run(capsys, "report", *args, "--paired")
+    assert code == 0, err
+    paired = out[out.index("Table II, paired"):]
+    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:-1]]
+            for line in paired.splitlines() if line.startswith("| ") and not line.startswith("| Condition")}
+    lead, d_lead, d_mse = rows["w/o Condition"]
+    assert lead.startswith("83") and "n=6" in lead                     # (100+100+50) × 2 seeds / 6 measured
+    assert d_lead.startswith("+50") and "n=4" in d_lead                # paired where both measured: +100, 0, per seed
+    assert d_mse.startswith("-0.0020") and "p<0.001" in d_mse and "n=256" in d_mse
+    assert rows["RGB Image"][2].startswith("+0.0000") or rows["RGB Image"][2].startswith("-0.0000")   # seed 0 only
+    assert rows["Wrist Wrench"][1] == rows["Wrist Wrench"][2] == "–" and "n=6" in rows["Wrist Wrench"][0]
+    assert "Table II, paired" not in run(capsys, "report", *args)[1]   # only with --paired

@@ -93,6 +93,8 @@ def report(
         tables += [table1] + ([t.table_paired(trials, table1, metric)] if paired else [])
     if evals:
         tables.append(t.table_two(evals, with_paper))
+        claims = t.table_two_paired(evals) if paired else None
+        tables += [claims] if claims else []
     if methods & set(vocabulary.ABLATIONS):
         table3 = t.table_three(trials, metric, with_paper)
         tables += [table3] + ([t.table_paired(trials, table3, metric)] if paired else [])

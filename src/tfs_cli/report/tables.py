@@ -187,6 +187,69 @@ def table_two(evals: dict[str, list[dict]], with_paper: bool = False) -> Table:
     return table
 
 
+def _by_seed(runs: list[dict]) -> dict[int, dict]:
+    return {int(r["train_seed"]): r for r in runs if isinstance(r.get("train_seed"), int)}
+
+
+def _leads(run: dict) -> dict[tuple[str, int, int], float]:
+    """(task, episode, transition) → the anticipation lead (ms) of one run's Fig. 5a record, measured ones only."""
+    tasks = (run.get("fig5a") or {}).get("all_episodes", {})
+    return {(task, e["episode"], k): lead for task, summary in tasks.items() for e in summary.get("leads_ms", [])
+            for k, lead in enumerate(e["leads_ms"]) if lead is not None}
+
+
+def _bootstrap_cell(values: np.ndarray, paired: bool = False) -> TableCell:
+    """Mean with its bootstrap 95% interval; `paired` (values are differences): with the sign-flip p-value."""
+    if values.size == 0:
+        return TableCell()
+    lo, hi = stats.bootstrap(values)
+    return TableCell(float(values.mean()), lo, hi, int(values.size), "bootstrap",
+                     p=stats.sign_flip_p(values) if paired else None)
+
+
+def table_two_paired(evals: dict[str, list[dict]]) -> Table | None:
+    """Claims (a) and (b) on Table II's runs: each condition's anticipation lead (Fig. 5a over every held-out
+    Locking and Wiping transition) and, against the wrench model of the same training seed, the difference in
+    forecast MSE window by window and in lead transition by transition. None when no run records them."""
+    wrench = _by_seed(evals.get("wrench", []))
+    columns = [Column("lead", "Lead (ms)", unit="ms", scale=1.0, digits=0, better="", show_n=True),
+               Column("d_lead", "Lead, wrench − this (ms)", unit="ms", scale=1.0, digits=0, better="",
+                      signed=True, show_n=True),
+               Column("d_mse", "MSE, wrench − this", unit="", scale=1.0, digits=4, better="", signed=True,
+                      show_n=True)]
+    rows = []
+    for condition, label in WM_CONDITIONS.items():
+        runs = _by_seed(evals.get(condition, []))
+        leads = np.array([v for r in runs.values() for v in _leads(r).values()])
+        cells = {"lead": _bootstrap_cell(leads), "d_lead": TableCell(), "d_mse": TableCell()}
+        seeds = sorted(runs.keys() & wrench.keys()) if condition != "wrench" else []
+        if seeds:
+            ours = [_leads(wrench[s]) for s in seeds]
+            theirs = [_leads(runs[s]) for s in seeds]
+            lead_differences = [o[k] - t[k] for o, t in zip(ours, theirs, strict=True) for k in sorted(o.keys() & t.keys())]
+            cells["d_lead"] = _bootstrap_cell(np.array(lead_differences), paired=True)
+            windows = [(np.asarray(wrench[s].get("window_mse", [])), np.asarray(runs[s].get("window_mse", [])))
+                       for s in seeds]
+            if all(a.size and a.shape == b.shape for a, b in windows):
+                cells["d_mse"] = _bootstrap_cell(np.mean([a - b for a, b in windows], axis=0), paired=True)
+        rows.append(Row(condition, label, cells))
+    if not any(c.mean is not None for r in rows for c in r.cells.values()):
+        return None
+    table = Table("table2_paired", "Table II, paired — anticipation lead and forecast error against the wrench "
+                  "model of the same seed", columns, rows, row_header="Condition")
+    offsets = sorted({r["fig5a"]["perfect_forecast_lead_ms"] for runs in evals.values() for r in runs
+                      if r.get("fig5a")})
+    table.notes.append("Lead: how much earlier the forecast's PC 1 crosses half its change at a contact-stage "
+                       "transition than the current latent's does (Fig. 5a), over every measured transition of "
+                       "every seed; a perfect forecast leads by "
+                       + (", ".join(f"{v:.0f}" for v in offsets) if offsets else "Δ frames") + " ms.")
+    table.notes.append("Differences pair each run with the wrench run of its training seed: the lead transition "
+                       "by transition, the MSE on the same held-out windows (averaged over the matched seeds); "
+                       "[bootstrap 95% interval], p: two-sided sign-flip test; n = transitions or windows. "
+                       "A negative MSE difference: the wrench model forecasts better.")
+    return table
+
+
 def _latency_mean(trials: list[Trial], field_name: str, key: str) -> float | None:
     """Mean of a per-trial latency statistic, weighted by episode frames when every trial has them."""
     pairs = [(getattr(t, field_name)[key], t.episode_frames) for t in trials if key in getattr(t, field_name)]

@@ -8,6 +8,8 @@ from pathlib import Path
 from tfs_cli.errors import TfsError
 from tfs_cli.vocabulary import WM_CONDITIONS
 
+FIG5A = Path("figures") / "fig5a.json"      # beside an eval.json the pipeline wrote: its run's Fig. 5a record
+
 WRITERS = "`tfs eval wm --json FILE` or `python -m tfs_cli.evaluate.conditions` (OUT/results.json)"
 
 
@@ -22,7 +24,8 @@ def _runs(data: dict, path: Path) -> list[dict]:
 
 
 def load_wm_evals(paths: list[Path]) -> tuple[dict[str, list[dict]], list[str]]:
-    """Evaluations per condition (one per training seed) and warnings; identical duplicates are dropped."""
+    """Evaluations per condition (one per training seed) and warnings; identical duplicates are dropped.
+    An evaluation file with a Fig. 5a record beside it (the pipeline's run folders) carries it as `fig5a`."""
     by_condition: dict[str, list[dict]] = {}
     warnings: list[str] = []
     for path in paths:
@@ -35,6 +38,12 @@ def load_wm_evals(paths: list[Path]) -> tuple[dict[str, list[dict]], list[str]]:
                            f"give a file written by {WRITERS}") from None
         if not isinstance(data, dict):
             raise TfsError(f"--wm-eval {path} is not a JSON object: give a file written by {WRITERS}")
+        beside = path.parent / FIG5A
+        if "rows" not in data and beside.exists():
+            try:
+                data = data | {"fig5a": json.loads(beside.read_text(encoding="utf-8"))}
+            except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+                warnings.append(f"{beside} is not readable JSON: its leads are left out")
         for run in _runs(data, path):
             condition = run.get("condition") if isinstance(run, dict) else None
             if condition not in WM_CONDITIONS:
