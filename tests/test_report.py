@@ -312,3 +312,18 @@ def test_table_two_paired_tests_the_wrench_model_against_each_condition_of_its_s
     assert rows["RGB Image"][2].startswith("+0.0000") or rows["RGB Image"][2].startswith("-0.0000")   # seed 0 only
     assert rows["Wrist Wrench"][1] == rows["Wrist Wrench"][2] == "–" and "n=6" in rows["Wrist Wrench"][0]
     assert "Table II, paired" not in run(capsys, "report", *args)[1]   # only with --paired
+
+
+def test_the_paired_table_pools_the_nominal_and_the_perturbed_settings(tmp_path):
+    """Claim (c): Ours against a baseline over all nominal (all perturbed) pairs, once every setting has them."""
+    from tfs_cli.vocabulary import NOMINAL
+
+    records = [record(m, s, i, 1.0 if m == "tacforesight" else 0.5) for s in NOMINAL for i in range(20)
+               for m in ("tacforesight", "dp")]
+    records += [record(m, "wiping_p", i, 1.0 if m == "tacforesight" else 0.0) for i in range(20)
+                for m in ("tacforesight", "dp")]
+    trials = load_records([write_results(tmp_path / "r", records)]).trials
+    dp = {row.key: row for row in table_paired(trials, table_one(trials)).rows}["dp"].cells
+    assert dp["avg_nominal"].mean == pytest.approx(0.5) and dp["avg_nominal"].n == 20 * len(NOMINAL)
+    assert dp["avg_nominal"].p < 0.001 and dp["wiping_p"].mean == pytest.approx(1.0)
+    assert dp["avg_perturbation"].mean is None                  # Swiping-P and Adjustment-P lack pairs

@@ -305,30 +305,43 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
     """Ours minus each other method of `base`, per setting, over trials matched by seed, with sign-flip p-values."""
     grouped = group_trials(trials)
     settings = [c for c in base.columns if c.key in SETTINGS]
-    columns = [Column(c.key, c.label, unit="pp", group=c.group, better="", signed=True) for c in settings]
+    averages = {c.key: [s for s in (NOMINAL if c.key == "avg_nominal" else PERTURBED) if s in {x.key for x in settings}]
+                for c in base.columns if c.key in ("avg_nominal", "avg_perturbation")}
+    columns = [Column(c.key, c.label, unit="pp", group=c.group, better="", signed=True) for c in base.columns
+               if c.key in SETTINGS or c.key in averages]
     rows = []
     for row in base.rows:
         if row.key == OURS:
             continue
-        cells = {}
+        differences = {}
         for column in settings:
             ours = {t.seed: t for t in grouped.get((OURS, column.key), [])}
             theirs = {t.seed: t for t in grouped.get((row.key, column.key), [])}
             seeds = sorted(ours.keys() & theirs.keys())
-            if not seeds:
-                cells[column.key] = TableCell()
-                continue
-            d = _values([ours[s] for s in seeds], metric) - _values([theirs[s] for s in seeds], metric)
-            cells[column.key] = TableCell(float(d.mean()), n=len(seeds), p=stats.sign_flip_p(d),
-                                     few=len(seeds) < PAPER_TRIALS)
+            differences[column.key] = (_values([ours[s] for s in seeds], metric)
+                                       - _values([theirs[s] for s in seeds], metric))
+        cells = {key: _difference_cell(d) for key, d in differences.items()}
+        for key, group in averages.items():     # every pair of the group's settings, when each setting has pairs
+            filled = all(differences[s].size for s in group)
+            cells[key] = _difference_cell(np.concatenate([differences[s] for s in group]) if filled else np.array([]))
         rows.append(Row(row.key, row.label, cells, rule_above=row.rule_above, ranked=row.ranked))
     name = base.title.split(" — ")[0]
     table = Table(f"paired_{base.key}", f"{name}, paired — Ours minus each method (percentage points)", columns, rows)
     table.notes.append("Trials matched by seed; p: two-sided sign-flip permutation test of the mean difference "
                        f"(exact up to {stats.EXACT_MAX} pairs, else 20,000 random flips); no correction for the "
                        "number of comparisons.")
+    if averages:
+        table.notes.append("Nominal, Perturbation: the pairs of all the group's settings together (– unless each "
+                           "has pairs); with equal counts their mean is the difference of the two averages.")
     note_few(table)
     return table
+
+
+def _difference_cell(d: np.ndarray) -> TableCell:
+    """Mean of paired differences with the sign-flip p-value; empty without pairs."""
+    if d.size == 0:
+        return TableCell()
+    return TableCell(float(d.mean()), n=int(d.size), p=stats.sign_flip_p(d), few=d.size < PAPER_TRIALS)
 
 
 def unknown_names(trials: list[Trial]) -> list[str]:
