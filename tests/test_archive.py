@@ -45,6 +45,9 @@ def test_archive_copies_the_records_and_no_weights_and_report_reads_table_two(tm
     code, text, err = run(capsys, "report", str(out))
     assert code == 0, err
     assert "Wrist Wrench" in text and "0.020" in text
+    (out / "trials.jsonl").unlink()                   # an archive of the world models only: Table II alone
+    code, text, err = run(capsys, "report", str(out))
+    assert code == 0 and "Wrist Wrench" in text and "Table I " not in text, err
 
 
 def test_archive_refuses_bad_input_with_one_line(tmp_path, capsys):

@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from tfs_cli.errors import TfsError
-from tfs_cli.workspace import EVAL, Workspace
+from tfs_cli.workspace import EVAL, TRIALS, Workspace
 
 DEFAULT_RESULTS = Workspace().latest
 SUFFIXES = {".md": "markdown", ".tex": "latex", ".csv": "csv", ".html": "html", ".htm": "html"}
@@ -79,7 +79,8 @@ def report(
         raise TfsError(f"--metric {metric} is not one of score, success")
     sources = _sources(results, wm_eval or [])
     wm_eval = wm_eval or _archived_evals(sources)
-    records = load_records(sources) if sources else Records([], [])
+    with_trials = [s for s in sources if not (s.is_dir() and not (s / TRIALS).exists() and _archived_evals([s]))]
+    records = load_records(with_trials) if with_trials else Records([], [])     # an archive may hold Table II only
     evals, wm_warnings = load_wm_evals(wm_eval)
     trials = records.trials
     if not trials and not evals:
