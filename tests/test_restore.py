@@ -44,6 +44,9 @@ def test_an_archive_with_carried_weights_restores_the_cells_logs_and_that_run(tm
     work = tmp_path / "work"
     for method, setting in (("dp", "wiping"), ("expert", "wiping"), ("dp", "swiping")):
         _bench_cell(work, method, setting, 3)
+    _bench_cell(work, "rdp", "wiping", 2)                   # stopped mid-cell: benched again whole, never mixed
+    plan = json.loads((work / "results" / "pipeline" / "wiping" / "rdp" / "bench.json").read_text())
+    (work / "results" / "pipeline" / "wiping" / "rdp" / "bench.json").write_text(json.dumps(plan | {"trials": 3}))
     _run(work / "runs" / "wm" / "default", weights=True)
     (work / "runs" / "wm" / "default" / "figures").mkdir()
     (work / "runs" / "wm" / "default" / "figures" / "fig5a.json").write_text('{"mean_lead_ms": 100.0}')
@@ -70,6 +73,7 @@ def test_an_archive_with_carried_weights_restores_the_cells_logs_and_that_run(tm
     assert (wm / "state.pt").read_bytes() == b"optimizer" and (wm / "metrics.jsonl").read_text() == '{"step": 500}\n'
     assert (wm / "figures" / "fig5a.json").read_text() == '{"mean_lead_ms": 100.0}'        # Fig. 5's record too
     assert not (fresh / "runs" / "policy").exists()          # a run without weights comes back only when unneeded
+    assert not (fresh / "results" / "pipeline" / "wiping" / "rdp").exists()
     assert restore(archived, fresh) == {"trials": 0, "logs": 0, "carried": 0}       # nothing twice
     assert restore_run(archived, fresh, Path("runs/policy/dp/wiping"))
     assert sorted(p.name for p in (fresh / "runs" / "policy" / "dp" / "wiping").iterdir()) == ["config.yaml",
@@ -77,7 +81,7 @@ def test_an_archive_with_carried_weights_restores_the_cells_logs_and_that_run(tm
     again = tmp_path / "again"                              # archiving the continued folder keeps every record
     assert run(capsys, "archive", str(fresh), "--out", str(again))[0] == 0
     assert sorted((again / "trials.jsonl").read_text().splitlines()) == sorted(
-        (archived / "trials.jsonl").read_text().splitlines())
+        line for line in (archived / "trials.jsonl").read_text().splitlines() if '"rdp"' not in line)
 
 
 def test_the_plan_skips_the_jobs_whose_users_are_recorded(tmp_path, monkeypatch):

@@ -49,7 +49,9 @@ def _cell_plan(plan: dict, method: str, setting: str) -> dict:
 
 
 def restore_cells(records: Path, workdir: Path) -> int:
-    """Write the records' trials into the pipeline's cell folders that hold none; the trials restored."""
+    """Write the records' trials into the pipeline's cell folders that hold none; the trials restored. A cell
+    with fewer trials than the plan's is left out: its policy is trained again, and one cell's trials come
+    from one checkpoint, so it is benched again whole."""
     records_trials, _ = read_records(records / TRIALS)
     if not records_trials:
         return 0
@@ -60,7 +62,7 @@ def restore_cells(records: Path, workdir: Path) -> int:
     restored = 0
     for (method, setting), cell_trials in by_cell.items():
         folder = workspace(workdir).bench_cell(method, setting)
-        if (folder / TRIALS).exists():
+        if (folder / TRIALS).exists() or len(cell_trials) < plan["trials"]:
             continue
         folder.mkdir(parents=True, exist_ok=True)
         write_json(folder / PLAN, _cell_plan(plan, method, setting))
