@@ -138,8 +138,27 @@ def test_data_made_again_must_match_the_records(tmp_path):
     check_dataset(records, work / "data" / "swiping")        # no record of it: nothing to compare
 
 
-def test_pipeline_records_refuses_a_folder_that_is_no_archive(tmp_path, capsys):
+def test_pipeline_records_refuses_a_folder_that_is_no_archive(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)                               # the pipeline works in its --out folder
     (tmp_path / "empty").mkdir()
     code, _, err = run(capsys, "pipeline", "--preset", "quick", "--out", str(tmp_path / "work"),
                        "--records", str(tmp_path / "empty"), "--dry-run")
     assert code == 2 and "holds no archive" in err and "Traceback" not in err
+
+
+def test_a_second_pipeline_in_the_same_folder_is_refused(tmp_path, capsys, monkeypatch):
+    """Two pipelines in one working folder would collect and train into the same files."""
+    import fcntl
+
+    monkeypatch.chdir(tmp_path)                               # the pipeline works in its --out folder
+    work = tmp_path / "work"
+    work.mkdir()
+    held = (work / ".tfs-pipeline.lock").open("a+")
+    fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    held.write("4242\n")
+    held.flush()
+    try:
+        code, _, err = run(capsys, "pipeline", "--preset", "quick", "--out", str(work), "--records", str(tmp_path))
+    finally:
+        held.close()
+    assert code == 2 and "another tfs pipeline is running" in err and "pid 4242" in err and "Traceback" not in err

@@ -22,6 +22,29 @@ def _duration(seconds: float) -> str:
     return f"{hours}h{minutes:02d}m" if hours else f"{minutes}m{secs:02d}s"
 
 
+LOCK = Path(".tfs-pipeline.lock")        # in the working folder: one pipeline at a time
+
+
+def _lock_folder():
+    """Hold the working folder's lock for this process's life (the open file keeps it); refuse a second
+    pipeline in the same folder, whose collects and trainings would write the same files."""
+    import fcntl
+
+    handle = LOCK.open("a+")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.seek(0)
+        holder = handle.read().strip() or "unknown"
+        handle.close()
+        raise TfsError(f"another tfs pipeline is running in {Path.cwd()} (pid {holder}): let it finish or stop it "
+                       "(Ctrl-C) before starting one here") from None
+    handle.truncate(0)
+    handle.write(f"{os.getpid()}\n")
+    handle.flush()
+    return handle
+
+
 def _restore_unneeded_runs(records: Path, stages: list) -> bool:
     """Restore from `records` the run records of the jobs the plan no longer needs (and of the world
     models whose evaluation is all that needs them), so the next archive keeps them; whether any came back."""
@@ -58,6 +81,7 @@ def pipeline(
     preset_arg = preset if preset in ("test", "quick", "cpu", "paper") else str(Path(preset).resolve())
     console = Console()
     workers = cfg["pipeline"]["workers"]
+    lock = None if dry_run and records is None else _lock_folder()     # a plain dry run only reads the folder
     if records is not None:
         counts = restore.restore(records, Path("."))
         console.print(f"restored from {records}: {counts['trials']} trials, {counts['logs']} logs, "
@@ -129,3 +153,4 @@ def pipeline(
                   + ("" if all(s.name in measured for s in stages) else
                      f" ({sum(s.name not in measured for s in stages)} stages were complete before any logged run)"))
     console.print(f"tables: {Path.cwd() / WORKSPACE.pipeline_results / REPORT}")
+    lock.close()
