@@ -327,3 +327,16 @@ def test_the_paired_table_pools_the_nominal_and_the_perturbed_settings(tmp_path)
     assert dp["avg_nominal"].mean == pytest.approx(0.5) and dp["avg_nominal"].n == 20 * len(NOMINAL)
     assert dp["avg_nominal"].p < 0.001 and dp["wiping_p"].mean == pytest.approx(1.0)
     assert dp["avg_perturbation"].mean is None                  # Swiping-P and Adjustment-P lack pairs
+
+
+def test_the_paired_table_three_compares_recovery_times_where_both_recovered(tmp_path):
+    """Claim (c)'s recovery times: Ours against w/o adaptive gate on the seeds both recovered in."""
+    from tfs_cli.report.tables import table_three
+
+    records = [record("tacforesight", "wiping_p", i, 1.0, recovery_time=2.5) for i in range(20)]
+    records += [record("no_adaptive_gate", "wiping_p", i, 1.0 if i < 12 else 0.0,
+                       recovery_time=4.0 if i < 12 else None) for i in range(20)]
+    trials = load_records([write_results(tmp_path / "r", records)]).trials
+    gate = {row.key: row for row in table_paired(trials, table_three(trials)).rows}["no_adaptive_gate"].cells
+    assert gate["recovery"].mean == pytest.approx(-1.5) and gate["recovery"].n == 12 and gate["recovery"].p < 0.001
+    assert gate["wiping_p"].mean == pytest.approx(0.4)

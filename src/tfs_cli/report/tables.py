@@ -309,6 +309,10 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
                 for c in base.columns if c.key in ("avg_nominal", "avg_perturbation")}
     columns = [Column(c.key, c.label, unit="pp", group=c.group, better="", signed=True) for c in base.columns
                if c.key in SETTINGS or c.key in averages]
+    recovery = any(c.key == "recovery" for c in base.columns)
+    if recovery:
+        columns.append(Column("recovery", "Recovery (s)", unit="s", scale=1.0, digits=2, better="", signed=True,
+                              show_n=True))
     rows = []
     for row in base.rows:
         if row.key == OURS:
@@ -324,6 +328,8 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
         for key, group in averages.items():     # every pair of the group's settings, when each setting has pairs
             filled = all(differences[s].size for s in group)
             cells[key] = _difference_cell(np.concatenate([differences[s] for s in group]) if filled else np.array([]))
+        if recovery:                            # seconds, over the perturbed trials both recovered in
+            cells["recovery"] = _difference_cell(_recovery_differences(grouped, row.key, settings), flag_few=False)
         rows.append(Row(row.key, row.label, cells, rule_above=row.rule_above, ranked=row.ranked))
     name = base.title.split(" — ")[0]
     table = Table(f"paired_{base.key}", f"{name}, paired — Ours minus each method (percentage points)", columns, rows)
@@ -333,15 +339,29 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
     if averages:
         table.notes.append("Nominal, Perturbation: the pairs of all the group's settings together (– unless each "
                            "has pairs); with equal counts their mean is the difference of the two averages.")
+    if recovery:
+        table.notes.append("Recovery (s): Ours' recovery time minus the row's, over the perturbed trials of one seed "
+                           "in which both recovered (n = such pairs); negative: Ours recovers sooner.")
     note_few(table)
     return table
 
 
-def _difference_cell(d: np.ndarray) -> TableCell:
+def _difference_cell(d: np.ndarray, flag_few: bool = True) -> TableCell:
     """Mean of paired differences with the sign-flip p-value; empty without pairs."""
     if d.size == 0:
         return TableCell()
-    return TableCell(float(d.mean()), n=int(d.size), p=stats.sign_flip_p(d), few=d.size < PAPER_TRIALS)
+    return TableCell(float(d.mean()), n=int(d.size), p=stats.sign_flip_p(d), few=flag_few and d.size < PAPER_TRIALS)
+
+
+def _recovery_differences(grouped: dict, method: str, settings: list[Column]) -> np.ndarray:
+    """Ours' recovery time minus `method`'s (s) on the perturbed settings' seeds where both recovered."""
+    differences = []
+    for column in [c for c in settings if c.key in PERTURBED]:
+        ours = {t.seed: t.recovery_time for t in grouped.get((OURS, column.key), []) if t.recovery_time is not None}
+        theirs = {t.seed: t.recovery_time for t in grouped.get((method, column.key), [])
+                  if t.recovery_time is not None}
+        differences += [ours[seed] - theirs[seed] for seed in sorted(ours.keys() & theirs.keys())]
+    return np.array(differences)
 
 
 def unknown_names(trials: list[Trial]) -> list[str]:
