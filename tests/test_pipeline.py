@@ -201,3 +201,11 @@ def test_a_plan_without_policies_trains_and_reports_the_world_models_only(tmp_pa
     assert not any("(state" in n or "(rgb" in n for n in names)
     report = plan_stages(str(example), cfg, fake_rates(cfg))[-1].command.arguments
     assert report["results"] == [] and len(report["wm_eval"]) == 6
+
+
+def test_the_calibration_tells_cpu_generations_of_one_name_apart(tmp_path):
+    """Two machines that both say "AMD EPYC" (a Zen 1 and a Zen 3, twice as fast) keep their own rates."""
+    zen1, zen3 = tmp_path / "zen1", tmp_path / "zen3"
+    zen1.write_text("processor\t: 0\nmodel name\t: AMD EPYC\ncpu family\t: 23\nmodel\t\t: 1\n\nprocessor\t: 1\n")
+    zen3.write_text("processor\t: 0\nmodel name\t: AMD EPYC\ncpu family\t: 25\nmodel\t\t: 1\n")
+    assert calibration._cpu_model(zen1) == "AMD EPYC / 23 / 1" and calibration._cpu_model(zen3) == "AMD EPYC / 25 / 1"

@@ -68,14 +68,20 @@ def calibration_key(cfg: dict) -> str:
     return "sha256:" + hashlib.sha256(json.dumps(facts, sort_keys=True, default=str).encode()).hexdigest()
 
 
-def _cpu_model() -> str:
+def _cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
+    """The first CPU's model name, family, model and stepping: the name alone can be one for several
+    generations (two 2-core machines here both say "AMD EPYC", a Zen 1 and a Zen 3 running twice as fast)."""
+    fields = {}
     try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
+        for line in cpuinfo.read_text().splitlines():
+            name, _, value = line.partition(":")
+            if not name.strip():                     # the first processor's block ends
+                break
+            fields.setdefault(name.strip(), value.strip())
     except OSError:
         pass
-    return platform.processor()
+    parts = [fields.get(k) for k in ("model name", "cpu family", "model", "stepping")]
+    return " / ".join(p for p in parts if p) or platform.processor()
 
 
 def _measure(task: tuple[str, str, dict]) -> tuple[str, str, dict]:

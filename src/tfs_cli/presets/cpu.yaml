@@ -168,7 +168,7 @@ pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chai
   references: [zero, mean, replay]   # the blind reference rows benched beside the expert (docs/benchmark.md)
   estimate:                # fixed seconds of the small stages; everything else is measured (tfs_cli.cli.calibration)
     validate_s: 2.0
-    convert_frame_s: 0.0003   # per frame written into the training store
+    convert_frame_s: 0.00065  # per frame written into the training store (584,749 frames in 373 s, 12-18, Zen 3)
     job_start_s: 8.0       # a training job's process: start, imports, reading its store
     eval_wm_s: 30.0
     reference_s: 5.0       # fitting a mean or replay reference
