@@ -4,6 +4,7 @@ pipeline's measured duration over its invocations."""
 
 import json
 import time
+from datetime import UTC, datetime
 from pathlib import Path
 
 import pytest
@@ -61,6 +62,8 @@ def test_stage_times_sum_over_invocations(tmp_path):
     assert measured_times(log) == {"train wm (wrench)": 150.5, "bench": 10.0}
     assert json.loads(log.read_text().splitlines()[-1])["estimate_s"] == 12.5
     assert [json.loads(line)["status"] for line in log.read_text().splitlines()] == ["interrupted", "ran", "ran"]
+    ended = [datetime.fromisoformat(json.loads(line)["ended"]) for line in log.read_text().splitlines()]
+    assert ended == sorted(ended) and abs((datetime.now(UTC) - ended[-1]).total_seconds()) < 60   # the run's spans
 
 
 def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_world_model(tmp_path, monkeypatch):

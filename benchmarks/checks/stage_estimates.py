@@ -6,13 +6,16 @@ Reads WORKDIR/runs/pipeline_stage_times.jsonl (each run of a stage logs its wall
 estimate the plan made for what was left of it when it started) and prints a markdown table:
 stage, estimate, wall, wall ÷ estimate, and whether the ratio is within the tolerance; then the
 sums over the stages. Interrupted or failed runs and runs logged before estimates were recorded
-are left out and counted.
+are left out and counted. Last, the wall time of every logged run, interrupted ones included, summed
+per kind of stage (collect, convert, world-model training, policy training, bench, ...): what the
+whole run cost, sitting after sitting.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from datetime import datetime
 from pathlib import Path
 
 
@@ -36,6 +39,27 @@ def main() -> None:
         print(f"| **all {len(ran)} stages** | {estimate:.0f} | {wall:.0f} | {wall / estimate:.2f} | "
               f"{inside} of {len(ran)} |")
     print(f"\n{len(entries) - len(ran)} logged runs left out (interrupted, failed or without an estimate)")
+    kinds: dict[str, list[float]] = {}
+    for e in entries:
+        kind = " ".join(e["stage"].split()[:2]) if e["stage"].startswith(("train", "eval")) else e["stage"].split()[0]
+        kinds.setdefault(kind, []).append(e["wall_s"])
+    print("\n| kind of stage | logged runs | wall (h) |\n|---|---:|---:|")
+    for kind, walls in kinds.items():
+        print(f"| {kind} | {len(walls)} | {sum(walls) / 3600:.2f} |")
+    print(f"| **all** | {len(entries)} | {sum(e['wall_s'] for e in entries) / 3600:.2f} |")
+    timed = [e for e in entries if "ended" in e]
+    if timed:                                   # jobs ran side by side: the union of their spans is the wall time
+        spans = sorted((datetime.fromisoformat(e["ended"]).timestamp() - e["wall_s"],
+                        datetime.fromisoformat(e["ended"]).timestamp()) for e in timed)
+        busy, (start, end) = 0.0, spans[0]
+        for s, t in spans[1:]:
+            if s > end:
+                busy, start = busy + end - start, s
+            end = max(end, t)
+        busy += end - start
+        print(f"\nwall time the pipeline was running, over the {len(timed)} runs that logged when they ended "
+              f"(the union of their spans, pauses between sittings left out): {busy / 3600:.2f} h"
+              + (f"; {len(entries) - len(timed)} earlier runs logged no end time" if len(timed) < len(entries) else ""))
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 
 from typer.models import ArgumentInfo
@@ -122,10 +123,11 @@ def _resume(folder: Path, steps: int) -> bool:
 
 def record_stage_time(name: str, status: str, seconds: float, path: Path = WORKSPACE.stage_times,
                       estimate_s: float | None = None) -> None:
-    """Append one stage run (status `ran`, `failed` or `interrupted`, wall seconds, and the seconds the
-    plan estimated for what was left of it when it started) to the log."""
+    """Append one stage run (status `ran`, `failed` or `interrupted`, wall seconds, the seconds the plan
+    estimated for what was left of it when it started, and when it ended, UTC) to the log."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    entry = {"stage": name, "status": status, "wall_s": round(seconds, 3)}
+    entry = {"stage": name, "status": status, "wall_s": round(seconds, 3),
+             "ended": datetime.now(UTC).isoformat(timespec="seconds")}
     if estimate_s is not None:
         entry["estimate_s"] = round(estimate_s, 3)
     with path.open("a") as log:
