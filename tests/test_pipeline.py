@@ -111,8 +111,9 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
     assert schedule.simulate(fast, 2) < schedule.simulate(slow, 2) < sum(s.estimate_s for s in slow)
 
 
-def _stage(name: str, seconds: float, parallel: bool = True, needs: tuple[str, ...] = (), group: int = 0) -> Stage:
-    return Stage(name, Command("x", print, {}), seconds, False, parallel, needs, group=group)
+def _stage(name: str, seconds: float, parallel: bool = True, needs: tuple[str, ...] = (), group: int = 0,
+           words: str = "x") -> Stage:
+    return Stage(name, Command(words, print, {}), seconds, False, parallel, needs, group=group)
 
 
 def test_the_schedule_runs_the_lowest_group_first_then_the_longest_and_honours_needs():
@@ -129,6 +130,11 @@ def test_the_schedule_runs_the_lowest_group_first_then_the_longest_and_honours_n
     # 0-10 a1 beside b1; 10-15 bench 1 beside 10-40 a2; 15-25 b2: 40 in all, bench 1's records at 15
     assert schedule.simulate(grouped, 2) == 40
     assert schedule._next(grouped[2:], {"a1", "b1"}, {s.name for s in grouped}, 0, 2).name == "bench 1"
+    # a cell benched as soon as its policy is trained, before its setting's longer trainings
+    cells = [_stage("p1", 10, group=1), _stage("q1", 30, group=1), _stage("bench p1", 2, needs=("p1",), group=1,
+                                                                          words="bench")]
+    assert schedule._next(cells[1:], {"p1"}, {s.name for s in cells}, 0, 2).name == "bench p1"
+    assert schedule.simulate(cells, 1) == 42
 
 
 def record_span(path: str, seconds: float, fail: bool = False) -> None:

@@ -31,10 +31,10 @@ STAGE_LOG = "stage.log"
 
 def _next(waiting: list[Stage], finished: set[str], planned: set[str], running: int, workers: int) -> Stage | None:
     """The stage to start now, if any: the first waiting stage when it runs alone and nothing runs;
-    else, of the ready jobs up to the next stage that runs alone, the longest of the lowest `group`
-    (the world models first, then a setting's trainings and its cells' benches, setting by setting, so its
-    records are written as soon as it can be). A need outside the `planned` stages (complete before
-    this run) is met."""
+    else, of the ready jobs up to the next stage that runs alone, those of the lowest `group` (the world
+    models first, then a setting's trainings and its cells' benches, setting by setting), a ready bench
+    before any training (a cell's records are written as soon as its policy is: a lost machine loses
+    only what ran), else the longest. A need outside the `planned` stages (complete before this run) is met."""
     if not waiting or running >= workers:
         return None
     if not waiting[0].parallel:
@@ -45,7 +45,7 @@ def _next(waiting: list[Stage], finished: set[str], planned: set[str], running: 
             break
         group.append(stage)
     ready = [s for s in group if all(n in finished or n not in planned for n in s.needs)]
-    return min(ready, key=lambda s: (s.group, -s.estimate_s)) if ready else None
+    return min(ready, key=lambda s: (s.group, s.command.words != "bench", -s.estimate_s)) if ready else None
 
 
 def simulate(stages: list[Stage], workers: int) -> float:
