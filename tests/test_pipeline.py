@@ -3,6 +3,7 @@ measured rates, the schedule that runs trainings side by side, and the stage-tim
 pipeline's measured duration over its invocations."""
 
 import json
+import os
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -218,3 +219,40 @@ def test_the_calibration_tells_cpu_generations_of_one_name_apart(tmp_path):
     zen1.write_text("processor\t: 0\nmodel name\t: AMD EPYC\ncpu family\t: 23\nmodel\t\t: 1\n\nprocessor\t: 1\n")
     zen3.write_text("processor\t: 0\nmodel name\t: AMD EPYC\ncpu family\t: 25\nmodel\t\t: 1\n")
     assert calibration._cpu_model(zen1) == "AMD EPYC / 23 / 1" and calibration._cpu_model(zen3) == "AMD EPYC / 25 / 1"
+
+
+STOPPED_BY_SIGINT = """
+import sys
+from pathlib import Path
+from tfs_cli.cli import schedule
+from tfs_cli.cli.stages import Command, Stage
+from tests.test_pipeline import record_span
+
+if __name__ == "__main__":
+    job = Stage("job", Command("x", record_span, {"path": sys.argv[1], "seconds": 120}), 120, False, True)
+    logged = []
+    try:
+        schedule.run([job], 1, print, lambda stage, status, seconds: logged.append(status), console=None)
+    except KeyboardInterrupt:
+        print("stopped:", *logged, flush=True)
+"""
+
+
+def test_sigint_stops_a_pipeline_that_a_shell_started_with_sigint_ignored(tmp_path):
+    """`cmd &` from a script starts it with SIGINT ignored; `kill -INT` must still stop it and its jobs."""
+    import signal
+    import subprocess
+    import sys
+
+    script = tmp_path / "stopped.py"
+    script.write_text(STOPPED_BY_SIGINT)
+    process = subprocess.Popen([sys.executable, str(script), str(tmp_path / "span.json")], cwd=Path(__file__).parents[1],
+                               stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])},
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    try:
+        time.sleep(8)                                         # the job's process is running
+        process.send_signal(signal.SIGINT)
+        out, _ = process.communicate(timeout=60)
+    finally:
+        process.kill()
+    assert "stopped: interrupted" in out and not (tmp_path / "span.json").exists()

@@ -122,6 +122,8 @@ def run(stages: list[Stage], workers: int, run_alone: Callable[[Stage], None],
     planned = {s.name for s in stages}
     context = multiprocessing.get_context("spawn")
     previous = signal.signal(signal.SIGTERM, _interrupt)       # a killed pipeline stops its jobs too
+    previous_int = signal.signal(signal.SIGINT, _interrupt)   # Ctrl-C, also where a shell started it in the
+                                                              # background with SIGINT ignored (`cmd &`)
     total = sum(s.parallel for s in stages)
     done = 0
     live: Live | None = None
@@ -170,6 +172,7 @@ def run(stages: list[Stage], workers: int, run_alone: Callable[[Stage], None],
             process.join()
             finished_stage(job, "interrupted", time.perf_counter() - start)
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
 
 
 def _interrupt(signum, frame) -> None:
