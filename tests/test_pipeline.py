@@ -48,7 +48,8 @@ def test_plan_follows_the_data_flow_and_skips_complete_outputs(tmp_path, monkeyp
     manifest = Manifest(task="wiping", setting="nominal", preset="quick", rgb=True, base_seed=0, task_spec={}, sim={})
     manifest.episodes = episodes[:-1]
     manifest.save(folder)
-    assert not next(s for s in plan_stages("quick", cfg, rates) if s.name == "collect wiping").done
+    resumed = next(s for s in plan_stages("quick", cfg, rates) if s.name == "collect wiping")
+    assert not resumed.done and resumed.estimate_s == 2.0 / cfg["pipeline"]["workers"]    # the one episode missing
     manifest.episodes = episodes
     manifest.save(folder)
     assert next(s for s in plan_stages("quick", cfg, rates) if s.name == "collect wiping").done

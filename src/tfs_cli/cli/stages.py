@@ -88,10 +88,11 @@ class Stage:
     recorded: bool = False     # skipped though its outputs are absent: every stage that needs it is done
 
 
-def _dataset_complete(folder: Path, episodes: int) -> bool:
+def _successes(folder: Path) -> int:
+    """The successful episodes a dataset folder holds (0 without a manifest)."""
     if not (folder / MANIFEST).exists():
-        return False
-    return sum(e.success for e in Manifest.load(folder).episodes) >= episodes
+        return 0
+    return sum(e.success for e in Manifest.load(folder).episodes)
 
 
 def done_steps(folder: Path | None) -> int:
@@ -201,9 +202,10 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         count = pipe["primitives"] if task == "primitives" else pipe["episodes"]
         folder, episode = ws.dataset(task), rates["episode"][task]
         frames += count * episode["frames"]
+        left = max(0, count - _successes(folder))          # a resumed collect records what is missing
         stages.append(Stage(f"collect {task}", Command("collect", collect, {
             "task": task, "episodes": count, "out": folder, "workers": workers, "resume": True,
-            "preset": preset_name}), count * episode["seconds"] / workers, _dataset_complete(folder, count)))
+            "preset": preset_name}), left * episode["seconds"] / workers, left == 0))
     stages += [Stage(f"validate {t}", Command("validate", validate, {"path": ws.dataset(t)}), fixed["validate_s"], False)
                for t in tasks]
     store = ws.store
