@@ -41,6 +41,11 @@ class Workspace:
     runs: Path = Path("runs")
     results: Path = Path("results")
 
+    @classmethod
+    def under(cls, folder: Path) -> Workspace:
+        """The working folder `folder`'s data/, runs/ and results/."""
+        return cls(folder / "data", folder / "runs", folder / "results")
+
     def dataset(self, task: str) -> Path:
         return self.data / task
 

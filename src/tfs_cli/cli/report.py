@@ -142,7 +142,7 @@ def archive(
 
     if out is None:
         raise TfsError("give --out, the results folder to write (e.g. --out results/cpu)")
-    results = results or Workspace(workdir / "data", workdir / "runs", workdir / "results").pipeline_results
+    results = results or Workspace.under(workdir).pipeline_results
     counts = write_archive(workdir, results, out, carry or [])
     weights = f"the weights of {', '.join(map(str, carry))}" if carry else "no weights"
     Console(stderr=True, highlight=False).print(

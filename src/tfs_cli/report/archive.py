@@ -95,7 +95,7 @@ def _copy_bench(results: Path, tmp: Path) -> int:
 
 
 def _copy_records(workdir: Path, results: Path, tmp: Path) -> dict[str, int]:
-    ws = Workspace(workdir / "data", workdir / "runs", workdir / "results")
+    ws = Workspace.under(workdir)
     counts = {"trials": _copy_bench(results, tmp), "runs": 0, "datasets": 0}
     if ws.runs.exists():
         for config in sorted(ws.runs.rglob(CONFIG)):

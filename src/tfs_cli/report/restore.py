@@ -30,10 +30,6 @@ from tfs_cli.workspace import MODEL, PLAN, STATE, TRIALS, Workspace
 EPISODE_KEYS = ("seed", "success", "score", "frames", "events", "estimate_error")
 
 
-def workspace(workdir: Path) -> Workspace:
-    return Workspace(workdir / "data", workdir / "runs", workdir / "results")
-
-
 def _check_records(records: Path) -> None:
     if not (records / "runs").is_dir() and not (records / TRIALS).exists():
         raise TfsError(f"--records {records} holds no archive (no runs/, no trials.jsonl): give the folder "
@@ -61,7 +57,7 @@ def restore_cells(records: Path, workdir: Path) -> int:
         by_cell[record["method"], record["setting"]].append(record)
     restored = 0
     for (method, setting), cell_trials in by_cell.items():
-        folder = workspace(workdir).bench_cell(method, setting)
+        folder = Workspace.under(workdir).bench_cell(method, setting)
         if (folder / TRIALS).exists() or len(cell_trials) < plan["trials"]:
             continue
         folder.mkdir(parents=True, exist_ok=True)
@@ -80,7 +76,7 @@ def _copy(source: Path, target: Path) -> None:
 
 def restore_logs(records: Path, workdir: Path) -> list[str]:
     """The stage log and the calibration, where the working folder has none; the names restored."""
-    ws, restored = workspace(workdir), []
+    ws, restored = Workspace.under(workdir), []
     for log in (ws.stage_times, ws.runs / "pipeline_calibration.json"):
         source = records / "runs" / log.name
         if source.exists() and not log.exists():
