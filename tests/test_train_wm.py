@@ -224,3 +224,52 @@ def test_the_conditions_study_trains_the_wrench_model_first_and_shares_its_token
         assert read_config(out / folder)["tokenizer"]["run"] == str(out / "wrench" / "seed0")
     assert "tokenizer" not in read_config(out / "wrench" / "seed0")
     assert [p.parent.name for p in out.rglob("latents.h5")] == ["seed0"]   # only the tokenizer's, for the others
+
+
+def test_two_trainings_that_need_missing_latents_compute_them_once(store, tmp_path, monkeypatch):
+    """The pipeline's two jobs both reading a tokenizer whose latents are missing (its run was stopped
+    while writing them): one computes them, the other waits and reads that file."""
+    import threading
+    import time
+
+    from tfs_cli.train import wm
+
+    train_wm(store, preset(steps=5), "wrench", tmp_path / "tokenizer")
+    (tmp_path / "tokenizer" / "latents.h5").unlink()
+    writes, real = [], wm.write_latents
+
+    def slow_write(*args, **kwargs):
+        writes.append(args[2])
+        time.sleep(0.5)                       # long enough for the other thread to find no file
+        real(*args, **kwargs)
+
+    monkeypatch.setattr(wm, "write_latents", slow_write)
+    found = []
+    threads = [threading.Thread(target=lambda: found.append(wm.ensure_latents(store, tmp_path / "tokenizer")))
+               for _ in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(writes) == 1 and len(found) == 2 and found[0] == found[1]
+    assert found[0][1].exists()
+
+
+def test_latents_on_a_read_only_file_system_are_read_without_a_lock(store, tmp_path, monkeypatch):
+    """An archived tokenizer on a read-only mount: its fresh latents are read, no lock file is needed."""
+    import errno
+    import pathlib
+
+    from tfs_cli.train.wm import ensure_latents
+
+    train_wm(store, preset(steps=5), "wrench", tmp_path / "archived")
+    real_open = pathlib.Path.open
+
+    def read_only(self, mode="r", *args, **kwargs):
+        if self.name.endswith(".lock"):
+            raise OSError(errno.EROFS, "Read-only file system", str(self))
+        return real_open(self, mode, *args, **kwargs)
+
+    monkeypatch.setattr(pathlib.Path, "open", read_only)
+    assert ensure_latents(store, tmp_path / "archived")[1] == tmp_path / "archived" / "latents.h5"
+    assert not list((tmp_path / "archived").glob(".*.lock"))

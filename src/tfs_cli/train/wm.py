@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from tfs_cli.atomic import atomic_path, h5_writer
+from tfs_cli.atomic import atomic_path, exclusive, h5_writer
 from tfs_cli.checkpoints import Run, checkpoint_hash, load_wm, read_config
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.errors import TfsError
@@ -153,17 +153,19 @@ def latents_name(folder: Path) -> str:
 
 def ensure_latents(store_path: Path, wm_folder: Path) -> tuple[str, Path]:
     """(input key, file) of `wm_folder`'s latents of the store, computing them first when absent or
-    stale (another checkpoint or another store)."""
+    stale (another checkpoint or another store). Two trainings that need the same latents at once
+    (the pipeline runs two jobs) compute them once: the second waits for the first's file."""
     import h5py
 
     path, digest = wm_folder / LATENTS, checkpoint_hash(wm_folder)
-    fresh = False
-    if path.exists():
-        store = TrainingStore(store_path)
-        fingerprint = store.fingerprint
-        store.close()
-        with h5py.File(path, "r") as f:
-            fresh = f.attrs.get("checkpoint") == digest and f.attrs.get("store") == fingerprint
-    if not fresh:
-        write_latents(load_wm(wm_folder), store_path, path, digest)
+    with exclusive(path):
+        fresh = False
+        if path.exists():
+            store = TrainingStore(store_path)
+            fingerprint = store.fingerprint
+            store.close()
+            with h5py.File(path, "r") as f:
+                fresh = f.attrs.get("checkpoint") == digest and f.attrs.get("store") == fingerprint
+        if not fresh:
+            write_latents(load_wm(wm_folder), store_path, path, digest)
     return f"features/wm/{latents_name(wm_folder)}", path
