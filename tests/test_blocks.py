@@ -65,6 +65,30 @@ def test_a_blocked_window_sampler_draws_the_stores_own_windows_deterministically
     assert all(np.array_equal(again.batch(k, 4)[n], sampler.batch(k, 4)[n]) for n in ("tactile", "wrench", "state"))
 
 
+def test_a_split_under_the_budget_holds_its_own_frames_only(demos, tmp_path):
+    """The validation split of a store whose streams would not fit twice (RGB at the cpu preset: 16 GB of
+    the store against a 1.5 GB split) holds the split's rows, not the whole stream, and its windows
+    are still the store's own frames of that split's episodes."""
+    from tfs_cli.data.store import build_store
+
+    build_store([demos[0].parent / "swiping"], tmp_path / "store.h5", valid_ratio=0.4, split_seed=0)
+    store = TrainingStore(tmp_path / "store.h5")
+    length = 6
+    sampler = WindowSampler(store, "valid", length, KEYS, seed=1)
+    episodes = store.split("valid")
+    assert not sampler.blocks.blocked and 0 < len(episodes) < len(store.episodes["length"])
+    frames = int(store.episodes["length"][episodes].sum())
+    assert len(sampler.data["frames/obs/tactile"]) == frames
+    tactile = store.dataset("frames/obs/tactile")[()]
+    owner = np.repeat(np.arange(len(store.episodes["length"])), store.episodes["length"])
+    index = {tactile[r].tobytes(): r for r in range(len(tactile))}
+    for window in sampler.batch(0, 8)["tactile"].numpy():
+        row = index[window[0].tobytes()]
+        assert owner[row] in episodes and owner[row + length - 1] == owner[row]
+        np.testing.assert_array_equal(window, tactile[row: row + length])
+    store.close()
+
+
 def test_a_policy_sampler_under_the_budget_is_unchanged_and_above_it_reads_blocks(store):
     spec = InputSpec(state=2, tactile=1, wrench=2, actions=4)
     episodes = np.arange(len(store.episodes["length"]))

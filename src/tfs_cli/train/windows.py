@@ -31,13 +31,10 @@ class WindowSampler(BlockSampler):
         self.use_block(0)
 
     def _fill(self, episodes: np.ndarray) -> None:
-        """Put `episodes` in memory: the whole streams (one block) or the block's rows."""
+        """Put the rows of `episodes` (sorted store indices: the split's, or a block's) in memory, and
+        nothing else: a split of a few episodes holds its own frames, not the whole stream."""
         starts, lengths = self.store.episodes["start"][episodes], self.store.episodes["length"][episodes]
         self.spans = lengths - self.length + 1
-        if not self.blocks.blocked:
-            self.starts = starts
-            self.data = {key: self.store.dataset(key)[()] for key in self.keys}
-            return
         self.data = {}                                   # free the last block before reading the next
         rows = np.concatenate([np.arange(s, s + n) for s, n in zip(starts, lengths, strict=True)])
         self.starts = np.cumsum(lengths) - lengths
