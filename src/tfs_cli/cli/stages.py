@@ -35,6 +35,7 @@ from tfs_cli.cli.evaluate import eval_wm
 from tfs_cli.cli.report import report
 from tfs_cli.cli.train import train_policy, train_wm
 from tfs_cli.data.manifest import MANIFEST, Manifest
+from tfs_cli.evaluate.latents import FIGURE_CONDITIONS
 from tfs_cli.methods.registry import get_method
 from tfs_cli.sim.tasks.spec import load_task_spec
 from tfs_cli.vocabulary import EXPERT, NO_CHECKPOINT, REFERENCES, WRENCH
@@ -228,7 +229,8 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, 0),) if shared else (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
         stages.append(Stage(f"eval {train_name[len('train '):]}", Command("eval wm", eval_wm, {
-            "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL, "figures": folder / FIGURES}), fixed["job_start_s"] + fixed["eval_wm_s"],
+            "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL,
+            "figures": folder / FIGURES if condition in FIGURE_CONDITIONS else None}), fixed["job_start_s"] + fixed["eval_wm_s"],
             (folder / EVAL).exists(), True, (train_name,), folder))
     methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells

@@ -25,6 +25,7 @@ from tfs_cli.nets.wm import TacForceWM
 
 MIN_CHANGE = 0.1        # a transition counts when the current curve moves by this fraction of its episode range
 MIN_HELD_OUT = 10       # held-out primitive episodes needed before Fig. 5(b) falls back to all of them
+FIGURE_CONDITIONS = ("wrench", "none")   # the conditions whose forecasts the figures replay frame by frame
 
 
 @torch.no_grad()
@@ -32,7 +33,7 @@ def episode_latents(model: TacForceWM, tactile: np.ndarray, wrench: np.ndarray, 
                     ) -> tuple[np.ndarray, np.ndarray]:
     """One episode's tactile (T, 2, 35, 20, 3) mm and store-layout wrench (T, 4, 6) → z (T, D) and
     the forecast of z_{t+Δ} made at each frame t (T, D), as `tfs_cli.train.wm.write_latents` computes them."""
-    if model.condition not in ("wrench", "none"):
+    if model.condition not in FIGURE_CONDITIONS:
         raise TfsError(f"the figures need a world model with --condition wrench or none, not {model.condition}")
     model.eval()
     frames = len(tactile)
