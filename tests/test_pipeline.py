@@ -4,6 +4,7 @@ pipeline's measured duration over its invocations."""
 
 import json
 import os
+import signal
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -170,6 +171,36 @@ def test_run_starts_jobs_side_by_side_in_processes_and_reports_a_failed_one(tmp_
                    1, False, True)
     with pytest.raises(TfsError, match="stage 'broken' failed: the job could not read its store: rebuild it"):
         schedule.run([broken], 2, alone.append, lambda *a: None, console=None)
+
+
+def test_a_failed_job_holds_back_only_what_needs_it(tmp_path, monkeypatch):
+    """Hours into an unattended run one job fails (here: killed, as the out-of-memory killer does): the
+    stages that need it, directly or not, wait for the rerun; every other job still runs; the stage that
+    runs alone after them (the report) does not; the error names the failure and its cause."""
+    monkeypatch.chdir(tmp_path)
+
+    def job(name: str, seconds: float = 0.1, needs: tuple[str, ...] = (), **how) -> Stage:
+        return Stage(name, Command("x", how.pop("target", record_span),
+                                   {"path": str(tmp_path / f"{name}.json"), "seconds": seconds, **how}),
+                     1, False, True, needs)
+
+    stages = [job("broken", fail=True), job("killed", target=killed_by_sigkill), job("eval", needs=("broken",)),
+              job("bench", needs=("eval",)), job("other", seconds=0.5), job("after other", needs=("other",)),
+              Stage("report", Command("x", print, {}), 1, False)]
+    alone, logged = [], []
+    with pytest.raises(TfsError) as failed:
+        schedule.run(stages, 2, alone.append, lambda stage, status, s: logged.append((stage.name, status)),
+                     console=None)
+    message = str(failed.value)
+    assert "stage 'broken' failed: the job could not read its store: rebuild it" in message
+    assert "stage 'killed' failed: killed by SIGKILL — most often the kernel's out-of-memory killer" in message
+    assert "1 stage(s) after them not run" in message
+    assert sorted(logged) == [("after other", "ran"), ("broken", "failed"), ("killed", "failed"), ("other", "ran")]
+    assert alone == [] and not (tmp_path / "eval.json").exists() and not (tmp_path / "bench.json").exists()
+
+
+def killed_by_sigkill(path: str, seconds: float) -> None:
+    os.kill(os.getpid(), signal.SIGKILL)
 
 
 def test_the_calibration_is_cached_per_preset_and_measures_each_job(tmp_path, monkeypatch):

@@ -7,7 +7,9 @@ on one thread (two single-thread trainings side by side do about 1.9 times the w
 two-thread one about 1.5 times), each after the stages it `needs`: of the ready ones the lowest
 `group` first (world models, then setting by setting), the longest of it first. `simulate` plays that schedule on the
 estimates, `run` plays it for real: a job's output goes to `<run folder>/stage.log` (or
-runs/logs/), and the live table shows each running job's step, rate and time left.
+runs/logs/), and the live table shows each running job's step, rate and time left. A job that
+fails holds back only the stages that need it: the other jobs go on (an unattended run of many
+hours keeps working), and the run ends with the failures once nothing else can start.
 """
 
 from __future__ import annotations
@@ -126,10 +128,13 @@ def run(stages: list[Stage], workers: int, run_alone: Callable[[Stage], None],
                                                               # background with SIGINT ignored (`cmd &`)
     total = sum(s.parallel for s in stages)
     done = 0
+    failures: list[str] = []                                 # "stage 'x' failed: why (its output: log)"
     live: Live | None = None
     try:
         while waiting or running:
             stage = _next(waiting, finished, planned, len(running), workers)
+            if stage is not None and not stage.parallel and failures:
+                break                                        # it would read what a failed job did not write
             if stage is not None and not stage.parallel:
                 if live is not None:
                     live.stop()
@@ -145,6 +150,8 @@ def run(stages: list[Stage], workers: int, run_alone: Callable[[Stage], None],
                 process.start()
                 running[stage.name] = (process, stage, time.perf_counter(), _step(stage))
                 continue
+            if not running and failures:
+                break
             if not running:
                 raise TfsError(f"the pipeline plan cannot start {waiting[0].name}: a stage it needs is missing")
             if live is None:
@@ -159,11 +166,19 @@ def run(stages: list[Stage], workers: int, run_alone: Callable[[Stage], None],
                 seconds = time.perf_counter() - start
                 if process.exitcode != 0:
                     finished_stage(job, "failed", seconds)
-                    raise TfsError(f"stage '{name}' failed: {_last_line(log_path(job))} (its output: {log_path(job)})")
+                    failures.append(f"stage '{name}' failed: {_why(process.exitcode, log_path(job))} "
+                                    f"(its output: {log_path(job)})")
+                    held = _hold_back(waiting, name)
+                    if console is not None:
+                        console.print(f"[red]{failures[-1]}[/]; {len(held)} stage(s) that need it wait for the "
+                                      "rerun, the others go on")
+                    continue
                 finished_stage(job, "ran", seconds)
                 finished.add(name)
                 done += 1
             live.update(_table(running, done, total))
+        if failures:
+            raise TfsError("; ".join(failures) + (f"; {len(waiting)} stage(s) after them not run" if waiting else ""))
     finally:
         if live is not None:
             live.stop()
@@ -173,6 +188,28 @@ def run(stages: list[Stage], workers: int, run_alone: Callable[[Stage], None],
             finished_stage(job, "interrupted", time.perf_counter() - start)
         signal.signal(signal.SIGTERM, previous)
         signal.signal(signal.SIGINT, previous_int)
+
+
+def _hold_back(waiting: list[Stage], failed: str) -> list[Stage]:
+    """Take out of `waiting` every stage that needs `failed`, directly or through another; returns them."""
+    blocked, held = {failed}, []
+    while True:
+        more = [s for s in waiting if any(n in blocked for n in s.needs)]
+        if not more:
+            return held
+        for stage in more:
+            waiting.remove(stage)
+            blocked.add(stage.name)
+        held += more
+
+
+def _why(exitcode: int, log: Path) -> str:
+    """A failed job's reason: its last error line, or the signal that killed it."""
+    if exitcode < 0:
+        name = signal.Signals(-exitcode).name
+        hint = " — most often the kernel's out-of-memory killer: see `dmesg`" if name == "SIGKILL" else ""
+        return f"killed by {name}{hint}"
+    return _last_line(log)
 
 
 def _interrupt(signum, frame) -> None:
