@@ -98,6 +98,8 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
         figures = by_name[f"eval wm ({condition})"].command.arguments["figures"]   # Fig. 5 replays wrench and none
         assert (figures == Path(f"runs/wm/{'default' if condition == 'wrench' else condition}/figures")) == replayed
         assert replayed or figures is None
+    assert by_name["eval wm (wrench)"].estimate_s - by_name["eval wm (state)"].estimate_s == pytest.approx(
+        cfg["pipeline"]["estimate"]["figures_s"])                              # the replay is most of it
     assert len(by_name["report"].command.arguments["wm_eval"]) == sum(cfg["pipeline"]["wm_seeds"].values())
     apart = {s.name: s for s in plan_stages("cpu", load_preset("cpu", ["pipeline.shared_tokenizer=false"]),
                                              fake_rates(load_preset("cpu", ["pipeline.shared_tokenizer=false"])))}

@@ -228,9 +228,11 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             "preset": preset_name, "overrides": [f"train_wm.seed={seed}"] if seed else None}),
             estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, 0),) if shared else (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
+        replayed = condition in FIGURE_CONDITIONS
         stages.append(Stage(f"eval {train_name[len('train '):]}", Command("eval wm", eval_wm, {
             "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL,
-            "figures": folder / FIGURES if condition in FIGURE_CONDITIONS else None}), fixed["job_start_s"] + fixed["eval_wm_s"],
+            "figures": folder / FIGURES if replayed else None}),
+            fixed["job_start_s"] + fixed["eval_wm_s"] + (fixed["figures_s"] if replayed else 0.0),
             (folder / EVAL).exists(), True, (train_name,), folder))
     methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells

@@ -17,4 +17,5 @@ pipeline:
   settings: [wiping, locking, wiping_p, swiping_p]
   estimate:
     eval_wm_s: 3.0
+    figures_s: 3.0
   wm_seeds: {wrench: 1, none: 1, state: 1, rgb: 1}
