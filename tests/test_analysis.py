@@ -15,7 +15,7 @@ import torch
 
 from tests.helpers import policy_preset, run
 from tfs_cli.evaluate.gate import tactile_resultant
-from tfs_cli.evaluate.latents import anticipation_leads, episode_latents, silhouette, tsne_points
+from tfs_cli.evaluate.latents import anticipation_leads, episode_forecast, episode_z, silhouette, tsne_points
 
 torch.set_num_threads(1)
 
@@ -69,11 +69,44 @@ def test_episode_latents_match_the_stored_ones(demos):
     store_path, wm = demos
     store = TrainingStore(store_path)
     index, start, length = 1, int(store.episodes["start"][1]), int(store.episodes["length"][1])
-    z, ahead = episode_latents(load_wm(wm), store.episode("obs/tactile", index), store.episode("obs/wrench", index))
+    model = load_wm(wm)
+    z = episode_z(model, store.episode("obs/tactile", index))
+    ahead = episode_forecast(model, z, store.episode("obs/wrench", index))
     stored = h5py.File(wm / LATENTS, "r")
     np.testing.assert_allclose(z, stored["z"][start: start + length], atol=1e-5)
     np.testing.assert_allclose(ahead, stored["zhat"][start: start + length, -1], atol=5e-3 * (1 + np.abs(ahead).max()))
     stored.close()
+    store.close()
+
+
+@pytest.mark.parametrize("condition", ["state", "rgb"])
+def test_a_state_or_rgb_forecast_replayed_frame_by_frame_is_the_models_own(demos, tmp_path, condition):
+    """Fig. 5 for the Table II conditions other than wrench: the forecast made at frame t from the last
+    H frames' condition stream equals the model's chunk forecast on that window (the training forward),
+    frames before H repeating the first."""
+    from tfs_cli.data.store import TrainingStore
+    from tfs_cli.evaluate.latents import condition_stream
+    from tfs_cli.train.wm import train_wm
+
+    store_path, wm = demos
+    cfg = policy_preset(train_wm={"steps": 3})
+    _, model = train_wm(store_path, cfg, condition, tmp_path / condition, tokenizer=wm, latents=False)
+    model.eval()
+    torch.manual_seed(0)
+    with torch.no_grad():                            # AdaLN-Zero starts blind to the condition: make it see
+        for weight in model.predictor.parameters():
+            weight.add_(0.05 * torch.randn_like(weight))
+    store = TrainingStore(store_path)
+    index, h = 2, model.horizon
+    stream = store.episode(condition_stream(model), index)
+    z = episode_z(model, store.episode("obs/tactile", index))
+    ahead = episode_forecast(model, z, stream, batch=16)             # several batches of frames
+    for t in (0, h - 2, h + 5, len(z) - 1):
+        rows = np.maximum(np.arange(t - h + 1, t + 1), 0)
+        batch = {"z": torch.from_numpy(z[rows])[None], condition: torch.from_numpy(stream[rows])[None]}
+        with torch.no_grad():
+            expected = model.predictor(batch["z"], model.encode_condition(batch))[0, -1].numpy()
+        np.testing.assert_allclose(ahead[t], expected, atol=1e-5)
     store.close()
 
 

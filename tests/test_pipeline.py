@@ -94,12 +94,12 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
     assert by_name["train wm (none, seed 1)"].estimate_s == by_name["train wm (none)"].estimate_s  # z copied, not made
     assert by_name["train wm (wrench, seed 1)"].estimate_s < by_name["train wm (wrench)"].estimate_s
     assert "train wm (rgb, seed 1)" not in by_name and "eval wm (state, seed 1)" in by_name
-    for condition, replayed in (("wrench", True), ("none", True), ("state", False), ("rgb", False)):
-        figures = by_name[f"eval wm ({condition})"].command.arguments["figures"]   # Fig. 5 replays wrench and none
-        assert (figures == Path(f"runs/wm/{'default' if condition == 'wrench' else condition}/figures")) == replayed
-        assert replayed or figures is None
-    assert by_name["eval wm (wrench)"].estimate_s - by_name["eval wm (state)"].estimate_s == pytest.approx(
-        cfg["pipeline"]["estimate"]["figures_s"])                              # the replay is most of it
+    for condition in ("wrench", "none", "state", "rgb"):        # every condition's Fig. 5 and anticipation lead
+        evaluation = by_name[f"eval wm ({condition})"]
+        run_folder = Path(f"runs/wm/{'default' if condition == 'wrench' else condition}")
+        assert evaluation.command.arguments["figures"] == run_folder / "figures"
+        estimate = cfg["pipeline"]["estimate"]
+        assert evaluation.estimate_s == pytest.approx(estimate["job_start_s"] + estimate["eval_wm_s"] + estimate["figures_s"])
     assert len(by_name["report"].command.arguments["wm_eval"]) == sum(cfg["pipeline"]["wm_seeds"].values())
     apart = {s.name: s for s in plan_stages("cpu", load_preset("cpu", ["pipeline.shared_tokenizer=false"]),
                                              fake_rates(load_preset("cpu", ["pipeline.shared_tokenizer=false"])))}

@@ -35,7 +35,6 @@ from tfs_cli.cli.evaluate import eval_wm
 from tfs_cli.cli.report import report
 from tfs_cli.cli.train import train_policy, train_wm
 from tfs_cli.data.manifest import MANIFEST, Manifest
-from tfs_cli.evaluate.latents import FIGURE_CONDITIONS
 from tfs_cli.methods.registry import get_method
 from tfs_cli.sim.tasks.spec import load_task_spec
 from tfs_cli.vocabulary import EXPERT, NO_CHECKPOINT, REFERENCES, WRENCH
@@ -228,11 +227,9 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             "preset": preset_name, "overrides": [f"train_wm.seed={seed}"] if seed else None}),
             estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, 0),) if shared else (), folder, steps))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
-        replayed = condition in FIGURE_CONDITIONS
         stages.append(Stage(f"eval {train_name[len('train '):]}", Command("eval wm", eval_wm, {
-            "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL,
-            "figures": folder / FIGURES if replayed else None}),
-            fixed["job_start_s"] + fixed["eval_wm_s"] + (fixed["figures_s"] if replayed else 0.0),
+            "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL, "figures": folder / FIGURES}),
+            fixed["job_start_s"] + fixed["eval_wm_s"] + fixed["figures_s"],
             (folder / EVAL).exists(), True, (train_name,), folder))
     methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells

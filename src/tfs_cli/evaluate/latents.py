@@ -22,33 +22,52 @@ from tfs_cli.errors import TfsError
 from tfs_cli.evaluate.episodes import episode_file, pick_episodes
 from tfs_cli.inputs import causal_wrench, history_rows
 from tfs_cli.nets.wm import TacForceWM
+from tfs_cli.train.wm import CONDITION_STREAMS
 
 MIN_CHANGE = 0.1        # a transition counts when the current curve moves by this fraction of its episode range
 MIN_HELD_OUT = 10       # held-out primitive episodes needed before Fig. 5(b) falls back to all of them
-FIGURE_CONDITIONS = ("wrench", "none")   # the conditions whose forecasts the figures replay frame by frame
+
+
+def condition_stream(model: TacForceWM) -> str | None:
+    """The store stream (`obs/...`) the model's condition encodes; None for the unconditioned model."""
+    stream = CONDITION_STREAMS.get(model.condition)
+    return stream.removeprefix("frames/") if stream else None
 
 
 @torch.no_grad()
-def episode_latents(model: TacForceWM, tactile: np.ndarray, wrench: np.ndarray, batch: int = 256,
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    """One episode's tactile (T, 2, 35, 20, 3) mm and store-layout wrench (T, 4, 6) → z (T, D) and
-    the forecast of z_{t+Δ} made at each frame t (T, D), as `tfs_cli.train.wm.write_latents` computes them."""
-    if model.condition not in FIGURE_CONDITIONS:
-        raise TfsError(f"the figures need a world model with --condition wrench or none, not {model.condition}")
+def episode_z(model: TacForceWM, tactile: np.ndarray, batch: int = 256) -> np.ndarray:
+    """One episode's tactile (T, 2, 35, 20, 3) mm → its latents z (T, D)."""
     model.eval()
-    frames = len(tactile)
-    z = torch.cat([model.tokenizer(torch.from_numpy(tactile[s: s + batch])) for s in range(0, frames, batch)])
-    causal = torch.from_numpy(causal_wrench(wrench, np.zeros(frames, int)))
+    return torch.cat([model.tokenizer(torch.from_numpy(tactile[s: s + batch]))
+                      for s in range(0, len(tactile), batch)]).numpy()
+
+
+@torch.no_grad()
+def episode_forecast(model: TacForceWM, z: np.ndarray, condition: np.ndarray | None, batch: int = 256) -> np.ndarray:
+    """The forecast of z_{t+Δ} made at each frame t (T, D) from the episode's z (T, D) and the stream
+    its condition encodes (`condition_stream`: store-layout wrench (T, 4, 6), state (T, S), RGB
+    (T, h, w, 3) uint8; None for none), with only what the run time has at t: the last H frames,
+    the first repeated before frame H — as `tfs_cli.train.wm.write_latents` and `StreamingWM` do."""
+    model.eval()
+    frames = len(z)
+    z_t = torch.from_numpy(z)
+    if model.condition == "wrench":
+        stream = torch.from_numpy(causal_wrench(condition, np.zeros(frames, int)))
+    elif model.condition in ("state", "rgb"):            # encoded frame by frame: once per frame, then gathered
+        stream = torch.cat([model.encoder(torch.from_numpy(condition[s: s + batch])[None])[0]
+                            for s in range(0, frames, batch)])
     ahead = []
     for start in range(0, frames, batch):
         t = np.arange(start, min(start + batch, frames))
         rows = history_rows(t, np.zeros_like(t), model.horizon)                   # (B, H), clamped to frame 0
         if model.condition == "wrench":
-            condition = model.encoder(causal[rows].reshape(len(t), -1, 6), causal_windows=True)
+            encoded = model.encoder(stream[rows].reshape(len(t), -1, 6), causal_windows=True)
+        elif model.condition in ("state", "rgb"):
+            encoded = stream[rows]
         else:
-            condition = model.constant.expand(len(t), model.horizon, -1)
-        ahead.append(model.predictor(z[rows], condition)[:, -1])
-    return z.numpy(), torch.cat(ahead).numpy()
+            encoded = model.constant.expand(len(t), model.horizon, -1)
+        ahead.append(model.predictor(z_t[rows], encoded)[:, -1])
+    return torch.cat(ahead).numpy()
 
 
 def crossing_frame(curve: np.ndarray, start: int, stop: int, level: float, rising: bool) -> float | None:
@@ -105,12 +124,14 @@ def latent_timelines(model: TacForceWM, store: TrainingStore, store_path: Path, 
     from sklearn.decomposition import PCA
 
     episodes, split = pick_episodes(store, task)
+    stream = condition_stream(model)
     timelines = []
     for index in map(int, episodes):
         episode = read_episode(episode_file(store, store_path, index), ["privileged/stage"])
         if "privileged/stage" not in episode.arrays:
             raise TfsError(f"{task} episode {index} has no privileged/stage: Fig. 5(a) marks the simulator's stages")
-        z, ahead = episode_latents(model, store.episode("obs/tactile", index), store.episode("obs/wrench", index))
+        z = episode_z(model, store.episode("obs/tactile", index))
+        ahead = episode_forecast(model, z, store.episode(stream, index) if stream else None)
         pca = PCA(1).fit(z)
         current, predicted = pca.transform(z)[:, 0], pca.transform(ahead)[:, 0]
         frame_hz = float(episode.attrs.get("frame_hz", 30.0))
@@ -133,8 +154,7 @@ def primitive_embeddings(model: TacForceWM, store: TrainingStore, store_path: Pa
     if not len(episodes):
         return None
     kinds = [str(read_attrs(episode_file(store, store_path, int(i))).get("primitive", "?")) for i in episodes]
-    embeddings = np.stack([episode_latents(model, store.episode("obs/tactile", int(i)),
-                                           store.episode("obs/wrench", int(i)))[0].max(0) for i in episodes])
+    embeddings = np.stack([episode_z(model, store.episode("obs/tactile", int(i))).max(0) for i in episodes])
     return {"episodes": episodes, "kinds": kinds, "held_out": held_out, "embeddings": embeddings}
 
 

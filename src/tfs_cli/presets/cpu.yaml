@@ -170,7 +170,7 @@ pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chai
     validate_s: 2.0
     convert_frame_s: 0.00065  # per frame written into the training store (584,749 frames in 373 s, 12-18, Zen 3)
     job_start_s: 8.0       # a training job's process: start, imports, reading its store
-    eval_wm_s: 30.0        # the state world model's evaluation: 36 s in all (12-19, Zen 3)
-    figures_s: 90.0        # and Fig. 5's replay of the held-out Locking and Wiping episodes (wrench, none: 109, 158 s in all)
+    eval_wm_s: 30.0        # a world model's evaluation on the held-out windows (36 s in all with the job's start, 12-19, Zen 3)
+    figures_s: 90.0        # and Fig. 5's replay of the held-out Locking and Wiping episodes (109 and 158 s in all)
     reference_s: 5.0       # fitting a mean or replay reference
     report_s: 5.0
