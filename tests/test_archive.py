@@ -89,3 +89,40 @@ def test_archive_merges_the_pipelines_bench_of_each_cell(tmp_path, capsys):
     code, _, err = run(capsys, "archive", str(work), "--out", str(out))
     assert code == 2 and "with seed_base" in err and "locking/dp with 7" in err and "Traceback" not in err
     assert json.loads((out / "bench.json").read_text())["cells"] == plan["cells"]     # the old archive stands
+
+
+def _episodes_manifest(folder, frames):
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "dataset.json").write_text(json.dumps({"episodes": [
+        {"seed": i, "success": True, "score": 1.0, "frames": n, "events": [], "estimate_error": None}
+        for i, n in enumerate(frames)]}))
+
+
+def test_an_archive_into_earlier_records_keeps_what_the_working_folder_lacks(tmp_path, capsys):
+    """A resumed run archived midway (its working folder restored from the records, part re-made) must not
+    drop the records' other cells, runs or longer manifests; data made again differently are refused."""
+    work, out = tmp_path / "work", tmp_path / "results" / "cpu"
+    results = work / "results" / "pipeline"
+    _bench_folder(results / "wiping" / "dp", "wiping")
+    (work / "runs" / "wm" / "none").mkdir(parents=True)
+    (work / "runs" / "wm" / "none" / "config.yaml").write_text("model: none\n")
+    _episodes_manifest(work / "data" / "locking", [378, 379, 380])
+    assert run(capsys, "archive", str(work), "--out", str(out))[0] == 0
+
+    fresh = tmp_path / "fresh"                      # the next machine: one other cell benched, nothing else yet
+    _bench_folder(fresh / "results" / "pipeline" / "swiping" / "dp", "swiping")
+    _episodes_manifest(fresh / "data" / "locking", [378])
+    code, _, err = run(capsys, "archive", str(fresh), "--out", str(out))
+    assert code == 0 and "2 trials" in err, err
+    assert sorted(json.loads(line)["setting"] for line in (out / "trials.jsonl").read_text().splitlines()) == \
+        ["swiping", "wiping"]
+    plan = json.loads((out / "bench.json").read_text())
+    assert sorted(map(tuple, plan["cells"])) == [("dp", "swiping"), ("dp", "wiping")]
+    assert set(plan["checkpoints"]) == {"dp/swiping", "dp/wiping"}
+    assert (out / "runs" / "wm" / "none" / "config.yaml").read_text() == "model: none\n"
+    assert len(json.loads((out / "data" / "locking" / "dataset.json").read_text())["episodes"]) == 3
+
+    _episodes_manifest(fresh / "data" / "locking", [378, 380])          # another host's physics: refused
+    code, _, err = run(capsys, "archive", str(fresh), "--out", str(out))
+    assert code == 2 and "episode of seed 1: frames 380, recorded 379" in err and "Traceback" not in err
+    assert len(json.loads((out / "data" / "locking" / "dataset.json").read_text())["episodes"]) == 3

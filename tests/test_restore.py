@@ -12,7 +12,8 @@ from tests.test_pipeline import fake_rates
 from tfs_cli.cli.stages import plan_stages, restorable
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
-from tfs_cli.report.restore import check_dataset, restore, restore_run
+from tfs_cli.report.archive import check_dataset
+from tfs_cli.report.restore import restore, restore_run
 
 
 def _trial(method: str, setting: str, k: int) -> dict:

@@ -73,6 +73,7 @@ def pipeline(
     from tfs_cli.cli.calibration import load_or_calibrate
     from tfs_cli.cli.stages import WORKSPACE, measured_times, plan_stages, record_stage_time
     from tfs_cli.report import restore
+    from tfs_cli.report.archive import check_dataset, check_store
 
     cfg = load_preset(preset)
     records = records.resolve() if records is not None else None
@@ -118,16 +119,15 @@ def pipeline(
         try:
             stage.command()
             if records is not None and stage.command.words == "collect":     # the records' data, made again
-                restore.check_dataset(records, stage.command.arguments["out"])
+                check_dataset(records, stage.command.arguments["out"])
             if records is not None and stage.command.words == "convert":
-                restore.check_store(records, stage.command.arguments["out"])
+                check_store(records, stage.command.arguments["out"])
             status = "ran"
         except typer.Exit:              # `tfs validate` found problems: it has listed them, and the chain goes on
             status = "ran"
         except TfsError as exc:
             status = "failed"
-            raise TfsError(f"stage '{stage.name}' failed: {exc} — fix it and rerun `tfs pipeline --preset {preset}` "
-                           "to continue") from None
+            raise TfsError(f"stage '{stage.name}' failed: {exc}") from None     # the chain adds how to continue
         finally:
             finished_stage(stage, status, time.perf_counter() - start)
 

@@ -126,8 +126,9 @@ def report(
 
 def archive(
     workdir: Annotated[Path, typer.Argument(help="The working folder (of `tfs pipeline` or of your commands).")] = Path("."),
-    out: Annotated[Path, typer.Option("--out", help="The results folder to write, e.g. results/cpu; replaced if it "
-                                                    "exists.")] = None,
+    out: Annotated[Path, typer.Option("--out", help="The results folder to write, e.g. results/cpu; added to if it "
+                                                    "exists (WORKDIR's records replace its copies, the rest "
+                                                    "is kept).")] = None,
     results: Annotated[Path, typer.Option("--results", help="The bench's results folder whose trials go in "
                                                             "(default: WORKDIR/results/pipeline).")] = None,
     carry: Annotated[list[Path], typer.Option("--carry", help="A run folder, relative to WORKDIR, whose weights go "

@@ -14,7 +14,10 @@ regenerate the tables and check how they were made (`tfs archive`).
     OUT/carry/<run>/                          with --carry: the weights of a run a resumed pipeline still
                                               needs (`tfs pipeline --records`, tfs_cli.report.restore)
 
-The folder is built under a temporary name and then takes OUT's place, so it is never half written.
+An archive into an existing OUT adds to it: what the working folder holds replaces OUT's copy, and what
+it lacks is kept (the cells it has not benched, the runs it has not restored), so archiving a resumed
+run midway never loses records; data that differ from OUT's manifests are refused. The folder is built
+under a temporary name and then takes OUT's place, so it is never half written.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from tfs_cli.workspace import CONFIG, EVAL, FIGURES, METRICS, MODEL, PLAN, STATE
 RUN_FILES = (CONFIG, METRICS, EVAL, f"{FIGURES}/fig5a.json", f"{FIGURES}/fig5b.json")   # a run's records
 CARRY = "carry"                                  # OUT/carry/<run relative to the working folder>/
 WEIGHTS = (MODEL, TRAIN_WEIGHTS, STATE)          # what --carry keeps of a run
+EPISODE_KEYS = ("seed", "success", "score", "frames", "events", "estimate_error")   # what re-collected data must repeat
 
 
 def sha256(path: Path, block: int = 1 << 24) -> str:
@@ -125,6 +129,79 @@ def _copy_records(workdir: Path, results: Path, tmp: Path) -> dict[str, int]:
     return counts
 
 
+def _episodes(manifest: Path) -> list[dict]:
+    return [{k: e.get(k) for k in EPISODE_KEYS} for e in json.loads(manifest.read_text()).get("episodes", [])]
+
+
+def check_dataset(records: Path, folder: Path, complete: bool = True) -> None:
+    """Refuse a re-collected dataset whose episodes differ from the records' manifest of it (or, with
+    `complete`, hold fewer)."""
+    recorded = records / "data" / folder.name / MANIFEST
+    if not recorded.exists():
+        return
+    old, new = _episodes(recorded), _episodes(folder / MANIFEST)
+    for before, now in zip(old, new, strict=False):
+        if before != now:
+            field = next(k for k in EPISODE_KEYS if before[k] != now[k])
+            raise TfsError(f"{folder} differs from the records' {recorded} (episode of seed {now['seed']}: {field} "
+                           f"{now[field]!r}, recorded {before[field]!r}): these records were made on other data; "
+                           "archive this run into another folder")
+    if complete and len(new) < len(old):
+        raise TfsError(f"{folder} holds {len(new)} episodes, the records' {recorded} {len(old)}: collect them all")
+
+
+def check_store(records: Path, store: Path) -> None:
+    """Refuse a rebuilt training store whose content fingerprint differs from the records' one."""
+    from tfs_cli.data.store import TrainingStore
+
+    recorded = records / "data" / "store.json"
+    if not recorded.exists():
+        return
+    expected = json.loads(recorded.read_text())["fingerprint"]
+    opened = TrainingStore(store)
+    try:
+        fingerprint = opened.fingerprint
+    finally:
+        opened.close()
+    if fingerprint != expected:
+        raise TfsError(f"{store} has fingerprint {fingerprint}, the records' {recorded} {expected}: the records "
+                       "were made on another store; archive this run into another folder")
+
+
+def _keep_old(out: Path, tmp: Path) -> None:
+    """Add to the archive being written at `tmp` what the existing archive `out` holds and `tmp` lacks:
+    the trials of the cells `tmp` has none of (their plan merged in) and every other file."""
+    new_cells = {(t["method"], t["setting"]) for t in _trial_lines(tmp / TRIALS)}
+    kept = [t for t in _trial_lines(out / TRIALS) if (t["method"], t["setting"]) not in new_cells]
+    if kept:
+        old_plan = read_plan(out / PLAN)
+        names = {f"{m}/{s}" for m, s in new_cells}
+        old_plan |= {"cells": [c for c in old_plan["cells"] if tuple(c) not in new_cells],
+                     "checkpoints": {k: v for k, v in old_plan["checkpoints"].items() if k not in names},
+                     "cost": {k: v for k, v in old_plan["cost"].items() if k not in names}}
+        plan = merge_plans(old_plan, read_plan(tmp / PLAN), out) if (tmp / PLAN).exists() else old_plan
+        (tmp / PLAN).write_text(json.dumps(plan, indent=2) + "\n")
+        with (tmp / TRIALS).open("a") as trials:
+            trials.writelines(json.dumps(t) + "\n" for t in kept)
+    for path in sorted(out.rglob("*")):
+        target = tmp / path.relative_to(out)
+        if path.is_file() and path.name not in (TRIALS, PLAN) and (not target.exists() or _longer(path, target)):
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(path, target)
+
+
+def _trial_lines(path: Path) -> list[dict]:
+    """The trials of a trials.jsonl as they stand (`tfs report` checks them)."""
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.exists() else []
+
+
+def _longer(old: Path, new: Path) -> bool:
+    """Whether `old` is a dataset manifest with more episodes than `new` (a dataset still being collected)."""
+    if old.name != MANIFEST:
+        return False
+    return len(_episodes(old)) > len(_episodes(new))
+
+
 def carry(workdir: Path, run: Path, tmp: Path) -> None:
     """Copy the weights of `run` (relative to `workdir`) into an archive being written at `tmp`."""
     source = workdir / run
@@ -139,13 +216,19 @@ def carry(workdir: Path, run: Path, tmp: Path) -> None:
 
 
 def archive(workdir: Path, results: Path, out: Path, carried: list[Path] = ()) -> dict[str, int]:
-    """Copy the records of `workdir` (and the bench records of `results`) into `out`, replacing it,
+    """Copy the records of `workdir` (and the bench records of `results`) into `out`, adding to it,
     with the weights of the `carried` runs (paths relative to `workdir`); returns how many trials, runs
     and datasets it holds."""
     if not workdir.is_dir():
         raise TfsError(f"{workdir} is not a folder: give the working folder of `tfs pipeline` (or of your commands)")
     if out.resolve() == results.resolve():
         raise TfsError(f"--out {out} is the bench's results folder: archive into another folder, e.g. results/cpu")
+    ws = Workspace.under(workdir)
+    if out.is_dir():
+        for manifest in sorted(ws.data.glob(f"*/{MANIFEST}")):
+            check_dataset(out, manifest.parent, complete=False)     # a dataset still being collected
+        if ws.store.exists():
+            check_store(out, ws.store)
     tmp = out.with_name(f".{out.name}.partial-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
@@ -156,6 +239,9 @@ def archive(workdir: Path, results: Path, out: Path, carried: list[Path] = ()) -
         if not any(counts.values()):
             raise TfsError(f"{workdir} holds no records (no trials under {results}, no runs, no datasets): "
                            "give the working folder the pipeline ran in")
+        if out.is_dir():
+            _keep_old(out, tmp)
+            counts["trials"] = len(_trial_lines(tmp / TRIALS))
         old = out.with_name(f".{out.name}.old-{os.getpid()}")
         if out.exists():
             out.rename(old)

@@ -10,7 +10,8 @@ skips what they show done, and what is made again is checked against them.
                                     no longer needs the run (`restore_run`) so the next archive keeps them
 
 Data are never archived: the pipeline collects them again, and `check_dataset` / `check_store` refuse
-data that differ from the records' manifests and store fingerprint (the collect is deterministic).
+data that differ from the records' manifests and store fingerprint (`tfs_cli.report.archive`; the collect
+is deterministic, on any x86-64 host: `tfs_cli` pins numpy's SIMD kernels).
 """
 
 from __future__ import annotations
@@ -21,13 +22,10 @@ from collections import defaultdict
 from pathlib import Path
 
 from tfs_cli.atomic import atomic_path, write_json
-from tfs_cli.data.manifest import MANIFEST
 from tfs_cli.errors import TfsError
 from tfs_cli.report.archive import CARRY, RUN_FILES, WEIGHTS
 from tfs_cli.trials import read_plan, read_records
 from tfs_cli.workspace import MODEL, PLAN, STATE, TRIALS, Workspace
-
-EPISODE_KEYS = ("seed", "success", "score", "frames", "events", "estimate_error")
 
 
 def _check_records(records: Path) -> None:
@@ -126,41 +124,3 @@ def restore(records: Path, workdir: Path) -> dict[str, int]:
     _check_records(records)
     return {"trials": restore_cells(records, workdir), "logs": len(restore_logs(records, workdir)),
             "carried": len(restore_carried(records, workdir))}
-
-
-def _episodes(manifest: Path) -> list[dict]:
-    return [{k: e.get(k) for k in EPISODE_KEYS} for e in json.loads(manifest.read_text())["episodes"]]
-
-
-def check_dataset(records: Path, folder: Path) -> None:
-    """Refuse a re-collected dataset whose episodes differ from the records' manifest of it."""
-    recorded = records / "data" / folder.name / MANIFEST
-    if not recorded.exists():
-        return
-    old, new = _episodes(recorded), _episodes(folder / MANIFEST)
-    for before, now in zip(old, new, strict=False):
-        if before != now:
-            field = next(k for k in EPISODE_KEYS if before[k] != now[k])
-            raise TfsError(f"{folder} differs from the records' {recorded} (episode of seed {now['seed']}: {field} "
-                           f"{now[field]!r}, recorded {before[field]!r}): these records were made on other data; "
-                           "archive this run into another folder")
-    if len(new) < len(old):
-        raise TfsError(f"{folder} holds {len(new)} episodes, the records' {recorded} {len(old)}: collect them all")
-
-
-def check_store(records: Path, store: Path) -> None:
-    """Refuse a rebuilt training store whose content fingerprint differs from the records' one."""
-    from tfs_cli.data.store import TrainingStore
-
-    recorded = records / "data" / "store.json"
-    if not recorded.exists():
-        return
-    expected = json.loads(recorded.read_text())["fingerprint"]
-    opened = TrainingStore(store)
-    try:
-        fingerprint = opened.fingerprint
-    finally:
-        opened.close()
-    if fingerprint != expected:
-        raise TfsError(f"{store} has fingerprint {fingerprint}, the records' {recorded} {expected}: the records "
-                       "were made on another store; archive this run into another folder")
