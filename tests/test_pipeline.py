@@ -294,3 +294,19 @@ def test_sigint_stops_a_pipeline_that_a_shell_started_with_sigint_ignored(tmp_pa
     finally:
         process.kill()
     assert "stopped: interrupted" in out and not (tmp_path / "span.json").exists()
+
+
+def test_a_run_restored_without_weights_is_estimated_from_its_first_step(tmp_path, monkeypatch):
+    """A folder holding only a run's records (config, metrics of a run cut off elsewhere) trains from
+    the start: its logged steps must not shorten the estimate; a training state does."""
+    monkeypatch.chdir(tmp_path)
+    cfg = load_preset("cpu")
+    fresh = {s.name: s.estimate_s for s in plan_stages("cpu", cfg, fake_rates(cfg))}["train wm (rgb)"]
+    run_folder = tmp_path / "runs" / "wm" / "rgb"
+    run_folder.mkdir(parents=True)
+    (run_folder / "metrics.jsonl").write_text(json.dumps({"step": cfg["train_wm"]["steps"] // 2}) + "\n")
+    restored = {s.name: s.estimate_s for s in plan_stages("cpu", cfg, fake_rates(cfg))}["train wm (rgb)"]
+    assert restored == fresh
+    (run_folder / "state.pt").write_bytes(b"state")
+    resumed = {s.name: s.estimate_s for s in plan_stages("cpu", cfg, fake_rates(cfg))}["train wm (rgb)"]
+    assert resumed < 0.6 * fresh

@@ -109,6 +109,14 @@ def done_steps(folder: Path | None) -> int:
         return 0
 
 
+def resumable_steps(folder: Path | None) -> int:
+    """The steps a run would not train again: its logged steps where it holds weights or a training
+    state to continue from, else 0 (a folder restored with only its records trains from the start)."""
+    if folder is None or not ((folder / STATE).exists() or (folder / MODEL).exists()):
+        return 0
+    return done_steps(folder)
+
+
 def _run_complete(folder: Path, steps: int) -> bool:
     return (folder / MODEL).exists() and done_steps(folder) >= steps
 
@@ -216,7 +224,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
     for condition, seed in wm_runs(pipe):
         folder, job = ws.wm_run(condition, seed), rates["train"][wm_job(pipe, condition, seed)]
         steps = wm_cfg["steps"]
-        estimate = _training_s(job, steps, done_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
+        estimate = _training_s(job, steps, resumable_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
         shared = shares_tokenizer(pipe, condition, seed)
         if condition in (WRENCH, "none") and seed == 0 and not shared:    # the tokenizer's z the policies read
             estimate += frames * job["latents_s"]             # (a shared run copies them: tfs_cli.train.wm)
@@ -240,7 +248,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             estimate, done, needs = fixed["job_start_s"] + fixed["reference_s"], (folder / MODEL).exists(), ()
         else:
             condition = get_method(method).wm_condition
-            estimate = _training_s(rates["train"][method], steps, done_steps(folder), policy_cfg["val_every"],
+            estimate = _training_s(rates["train"][method], steps, resumable_steps(folder), policy_cfg["val_every"],
                                    fixed["job_start_s"])
             done, needs = _run_complete(folder, steps), (f"train wm ({condition})",) if condition else ()
         stages.append(Stage(f"train policy {method} {setting}", Command("train policy", train_policy, {
