@@ -28,8 +28,8 @@ def _kind(name: str) -> str:
 
 def fake_rates(cfg: dict, step_s: float = 0.1) -> dict:
     pipe = cfg["pipeline"]
-    train = {job: {"step_s": step_s, "validation_s": 1.0, "sample_s": 0.05, "latents_s": 1e-3}
-             for job in training_jobs(pipe)}
+    train = {job: {"step_s": step_s, "validation_s": 1.0, "sample_s": 0.05, "latents_s": 1e-3,
+                   "forecast_s": 2e-3} for job in training_jobs(pipe)}
     return {"train": train, "episode": {t: {"frames": 300, "seconds": 2.0} for t in [*pipe["settings"], "primitives"]}}
 
 
@@ -91,7 +91,10 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
     assert by_name["train wm (none, seed 2)"].command.arguments["out"] == Path("runs/wm/none-seed2")
     assert "--no-latents" in by_name["train wm (wrench, seed 1)"].command.line()     # no policy reads a seed's latents
     assert "latents" not in by_name["train wm (wrench)"].command.line()
-    assert by_name["train wm (none, seed 1)"].estimate_s == by_name["train wm (none)"].estimate_s  # z copied, not made
+    frames = sum(cfg["pipeline"]["primitives" if t == "primitives" else "episodes"] * 300
+                 for t in [*cfg["pipeline"]["settings"], "primitives"])
+    assert by_name["train wm (none)"].estimate_s == pytest.approx(      # its latents: z copied, ẑ made
+        by_name["train wm (none, seed 1)"].estimate_s + frames * 2e-3)
     assert by_name["train wm (wrench, seed 1)"].estimate_s < by_name["train wm (wrench)"].estimate_s
     assert "train wm (rgb, seed 1)" not in by_name and "eval wm (state, seed 1)" in by_name
     for condition in ("wrench", "none", "state", "rgb"):        # every condition's Fig. 5 and anticipation lead
@@ -310,3 +313,28 @@ def test_a_run_restored_without_weights_is_estimated_from_its_first_step(tmp_pat
     (run_folder / "state.pt").write_bytes(b"state")
     resumed = {s.name: s.estimate_s for s in plan_stages("cpu", cfg, fake_rates(cfg))}["train wm (rgb)"]
     assert resumed < 0.6 * fresh
+
+
+def test_latents_a_continued_run_lacks_are_in_the_first_estimate_that_reads_them(tmp_path, monkeypatch):
+    """A machine that continues from the records holds the tokenizer's weights but not its latents of
+    the store: the first job to run that reads them computes them, and its estimate says so."""
+    monkeypatch.chdir(tmp_path)
+    cfg = load_preset("cpu")
+    rates = fake_rates(cfg)
+    fresh = {s.name: s for s in plan_stages("cpu", cfg, rates)}
+    tokenizer = tmp_path / "runs" / "wm" / "default"
+    tokenizer.mkdir(parents=True)
+    (tokenizer / "model.safetensors").write_bytes(b"weights")
+    (tokenizer / "metrics.jsonl").write_text(json.dumps({"step": cfg["train_wm"]["steps"]}) + "\n")
+    continued = {s.name: s for s in plan_stages("cpu", cfg, rates)}
+    assert continued["train wm (wrench)"].done
+    frames = sum(cfg["pipeline"]["primitives" if t == "primitives" else "episodes"] * 300
+                 for t in [*cfg["pipeline"]["settings"], "primitives"])
+    first = next(s for s in continued.values() if s.reads == Path("runs/wm/default") and not s.done)
+    assert first.name == "train wm (none)"
+    assert first.estimate_s == pytest.approx(fresh[first.name].estimate_s + frames * (1e-3 + 2e-3))
+    later = [s for s in continued.values() if s.reads == Path("runs/wm/default") and s is not first]
+    assert later and all(s.estimate_s == fresh[s.name].estimate_s for s in later)      # computed once
+    (tokenizer / "latents.h5").write_bytes(b"latents")
+    assert plan_stages("cpu", cfg, rates)[[s.name for s in plan_stages("cpu", cfg, rates)].index(first.name)].estimate_s \
+        == pytest.approx(fresh[first.name].estimate_s)

@@ -7,7 +7,8 @@ time as collect runs them (first, before any training item):
 
   train[job]      step_s, validation_s (job: a method, `wm:<condition>` or `wm:<condition>:shared`,
                   a condition trained on the wrench model's frozen tokenizer), sample_s (one chunk for
-                  a bench batch: a policy's re-planning), latents_s (a world model's latents per frame)
+                  a bench batch: a policy's re-planning), latents_s (a world model's tokenizer per
+                  frame), forecast_s (the wrench and none models: the chunk forecast made at a frame)
   episode[task]   frames, seconds (simulated and written, collect's rate) and sim_seconds (the
                   bench's sim rate) of an expert episode with the camera: the mean over
                   EPISODE_SEEDS seeds (an episode's length varies with its seed by up to a third)
@@ -33,7 +34,7 @@ from tfs_cli.vocabulary import REFERENCES, WRENCH
 
 CALIBRATION = "pipeline_calibration.json"
 SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
-VERSION = 5                 # of what the calibration measures: another version measures again
+VERSION = 6                 # of what the calibration measures: another version measures again
 STEPS, WARMUP = 6, 2        # timed and untimed training steps per job (its rate: the median)
 EPISODE_SEEDS = 3           # expert episodes per task
 

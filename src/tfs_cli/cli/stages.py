@@ -38,7 +38,7 @@ from tfs_cli.data.manifest import MANIFEST, Manifest
 from tfs_cli.methods.registry import get_method
 from tfs_cli.sim.tasks.spec import load_task_spec
 from tfs_cli.vocabulary import EXPERT, NO_CHECKPOINT, REFERENCES, WRENCH
-from tfs_cli.workspace import EVAL, FIGURES, METRICS, MODEL, REPORT, STATE, TRIALS, Workspace
+from tfs_cli.workspace import EVAL, FIGURES, LATENTS, METRICS, MODEL, REPORT, STATE, TRIALS, Workspace
 
 WORKSPACE = Workspace()              # relative: the pipeline runs in its working folder
 
@@ -86,6 +86,7 @@ class Stage:
     steps: int = 0             # its training steps, for the progress
     group: int = 0             # among ready jobs a lower group starts first: the world models, then setting by setting
     recorded: bool = False     # skipped though its outputs are absent: every stage that needs it is done
+    reads: Path | None = None  # the world-model run whose latents of the store it reads (computing them when absent)
 
 
 def _successes(folder: Path) -> int:
@@ -226,14 +227,15 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         steps = wm_cfg["steps"]
         estimate = _training_s(job, steps, resumable_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
         shared = shares_tokenizer(pipe, condition, seed)
-        if condition in (WRENCH, "none") and seed == 0 and not shared:    # the tokenizer's z the policies read
-            estimate += frames * job["latents_s"]             # (a shared run copies them: tfs_cli.train.wm)
+        if condition in (WRENCH, "none") and seed == 0:      # the latents it writes for the policies: z and ẑ
+            estimate += frames * (job["forecast_s"] + (0 if shared else job["latents_s"]))   # (a shared run copies z)
         train_name = wm_stage(condition, seed)
         stages.append(Stage(train_name, Command("train wm", train_wm, {
             "data": [store], "condition": condition, "out": folder,
             "tokenizer": ws.wm_run(WRENCH) if shared else None, "latents": seed == 0, "resume": _resume(folder, steps),
             "preset": preset_name, "overrides": [f"train_wm.seed={seed}"] if seed else None}),
-            estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, 0),) if shared else (), folder, steps))
+            estimate, _run_complete(folder, steps), True, (wm_stage(WRENCH, 0),) if shared else (), folder, steps,
+            reads=ws.wm_run(WRENCH) if shared else None))
         split = "valid" if pipe["valid_ratio"] > 0 else "train"           # quick holds nothing out
         stages.append(Stage(f"eval {train_name[len('train '):]}", Command("eval wm", eval_wm, {
             "ckpt": folder, "data": store, "split": split, "as_json": folder / EVAL, "figures": folder / FIGURES}),
@@ -244,6 +246,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
     steps = policy_cfg["steps"]
     for method, setting in [cell for cell in cells if cell[0] not in NO_CHECKPOINT]:
         folder = ws.policy_run(method, setting)
+        condition = None
         if method in REFERENCES:             # fitted from the demos without gradient steps
             estimate, done, needs = fixed["job_start_s"] + fixed["reference_s"], (folder / MODEL).exists(), ()
         else:
@@ -255,7 +258,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             "method": method, "task": setting, "data": [store], "out": folder,
             "resume": method not in REFERENCES and _resume(folder, steps), "preset": preset_name}),
             estimate, done, True, needs, folder, 0 if method in REFERENCES else steps,
-            1 + pipe["settings"].index(setting)))
+            1 + pipe["settings"].index(setting), reads=ws.wm_run(condition) if condition else None))
     trials = cfg["bench"]["trials"]
     for method, setting in cells:             # each cell's bench as soon as its policy is trained
         results = ws.bench_cell(method, setting)
@@ -271,7 +274,10 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         "out": ws.pipeline_results / REPORT, "figures": ws.pipeline_results / FIGURES,
         "with_paper": True, "wm_eval": [ws.wm_run(c, seed) / EVAL for c, seed in wm_runs(pipe)]}),
         fixed["report_s"], False))
-    return _skip_unneeded(stages)
+    wm_latents_s = {ws.wm_run(c): frames * (rates["train"][wm_job(pipe, c)]["latents_s"]
+                                             + rates["train"][wm_job(pipe, c)]["forecast_s"])
+                    for c in pipe["wm_conditions"] if c in (WRENCH, "none")}
+    return _charge_latents(_skip_unneeded(stages), wm_latents_s)
 
 
 def users(stages: list[Stage], stage: Stage) -> list[Stage]:
@@ -292,6 +298,23 @@ def _skip_unneeded(stages: list[Stage]) -> list[Stage]:
     if jobs and all(s.done for s in jobs):
         for stage in stages[:stages.index(jobs[0])]:    # collect, validate, convert
             stage.done = stage.recorded = True
+    return stages
+
+
+def _charge_latents(stages: list[Stage], seconds: dict[Path, float]) -> list[Stage]:
+    """Add `seconds[run]`, computing a world-model run's latents of the store, to the first job to run
+    that reads them where no job to run writes them: the run is done but its latents file is absent
+    (a machine that continues from the records holds the carried weights only). A file of another
+    checkpoint or store is computed again too, and is not counted."""
+    charged = set()
+    for stage in stages:
+        run = stage.reads
+        if stage.done or run is None or run in charged or (run / LATENTS).exists():
+            continue
+        writer = next((s for s in stages if s.run == run and s.steps), None)     # its training, which writes them
+        if writer is None or writer.done:
+            stage.estimate_s += seconds[run]
+            charged.add(run)
     return stages
 
 

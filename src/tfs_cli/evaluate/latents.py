@@ -60,13 +60,12 @@ def episode_forecast(model: TacForceWM, z: np.ndarray, condition: np.ndarray | N
     for start in range(0, frames, batch):
         t = np.arange(start, min(start + batch, frames))
         rows = history_rows(t, np.zeros_like(t), model.horizon)                   # (B, H), clamped to frame 0
-        if model.condition == "wrench":
-            encoded = model.encoder(stream[rows].reshape(len(t), -1, 6), causal_windows=True)
-        elif model.condition in ("state", "rgb"):
-            encoded = stream[rows]
+        if model.condition in ("state", "rgb"):
+            chunk = model.predictor(z_t[rows], stream[rows])
         else:
-            encoded = model.constant.expand(len(t), model.horizon, -1)
-        ahead.append(model.predictor(z_t[rows], encoded)[:, -1])
+            chunk = model.chunk_forecast(z_t[rows], stream[rows].reshape(len(t), -1, 6) if model.condition == "wrench"
+                                         else None)
+        ahead.append(chunk[:, -1])
     return torch.cat(ahead).numpy()
 
 

@@ -79,6 +79,18 @@ class TacForceWM(nn.Module):
             return self.encoder(batch["rgb"][:, :h])
         return self.constant.expand(len(batch["z"] if "z" in batch else batch["tactile"]), h, -1)
 
+    def chunk_forecast(self, chunk: torch.Tensor, wrench: torch.Tensor | None = None) -> torch.Tensor:
+        """ẑ (B, H, D) at run time: the forecast from the last H latents `chunk` (B, H, D) and, for the
+        wrench condition, their causal wrench windows (B, 4H, 6) (`tfs_cli.inputs.causal_wrench`, frame
+        after frame); the none condition reads the chunk alone."""
+        if self.condition == "wrench":
+            condition = self.encoder(wrench, causal_windows=True)           # (B, 4H, 6) → (B, H, D)
+        elif self.condition == "none":
+            condition = self.constant.expand(len(chunk), self.horizon, -1)
+        else:
+            raise ValueError("a run-time forecast supports the wrench and none conditions")
+        return self.predictor(chunk, condition)
+
     def forward(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
         """batch["tactile"] (B, H + Δ, 2, 35, 20, 3), or the tokenizer's latents batch["z"] (B, H + Δ, D)
         → (predicted ẑ (B, H, D), all latents z (B, H + Δ, D))."""
@@ -131,13 +143,7 @@ class StreamingWM:
     @torch.inference_mode()
     def predict(self) -> torch.Tensor:
         """ẑ (B, H, D): the chunk forecast from the last H observed frames."""
-        model, h = self.model, self.model.horizon
-        chunk = torch.stack(self.latents, dim=1)                                   # (B, H, D)
-        if model.condition == "wrench":
-            condition = model.encoder(torch.cat(self.wrench, dim=1), causal_windows=True)   # (B, 4H, 6) → (B, H, D)
-        else:
-            condition = model.constant.expand(len(chunk), h, -1)
-        return model.predictor(chunk, condition)
+        return self.model.chunk_forecast(torch.stack(self.latents, dim=1), torch.cat(self.wrench, dim=1))
 
     def step(self, tactile: torch.Tensor, wrench: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """observe + predict: (ẑ (B, H, D), z_t (B, D)); unbatched inputs give unbatched outputs."""

@@ -158,13 +158,20 @@ def measure(preset: dict, job: str, steps: int = 3, warmup: int = 1) -> dict[str
 def measure_job(preset: dict, job: str, steps: int = 3, warmup: int = 1) -> dict[str, float]:
     """`measure` plus what the rest of the pipeline spends on the model: a policy's `sample_s` (one chunk
     for a bench batch of `bench.batch` rows, its re-planning), a world model's `latents_s` (its latents
-    of one store frame, written after training)."""
+    of one store frame: the tokenizer's, and `forecast_s`, the chunk forecast made at the frame, of the wrench
+    and none models, which write both after training)."""
     rates = measure(preset, job, steps, warmup)
     if job.startswith("wm:"):
-        model = TacForceWM(preset["wm"], "none", STATE_DIM).eval()
-        frames = _normal(np.random.default_rng(0), (256, 2, 35, 20, 3), 0.05)
+        condition = job.split(":")[1]
+        model = TacForceWM(preset["wm"], condition if condition == "wrench" else "none", STATE_DIM).eval()
+        rng = np.random.default_rng(0)
+        frames = _normal(rng, (256, 2, 35, 20, 3), 0.05)
         with torch.no_grad():
             rates["latents_s"] = median_seconds(lambda: model.tokenizer(frames), 2) / len(frames)
+            if condition in ("wrench", "none"):
+                chunk = _normal(rng, (256, model.horizon, preset["wm"]["dim"]), 1.0)
+                wrench = _normal(rng, (256, 4 * model.horizon, 6), 1.0)
+                rates["forecast_s"] = median_seconds(lambda: model.chunk_forecast(chunk, wrench), 2) / len(chunk)
         return rates
     run = policy_run({**preset, "train_policy": {**preset["train_policy"], "batch": preset["bench"]["batch"]}}, job)
     run.model.eval()

@@ -132,11 +132,8 @@ def write_latents(model: TacForceWM, store_path: Path, out: Path, checkpoint: st
             if len(chunk) == 0:
                 continue
             rows = np.maximum(chunk[:, None] - np.arange(h - 1, -1, -1)[None, :], first)   # (B, H)
-            if model.condition == "wrench":
-                condition = model.encoder(all_wrench[rows].reshape(len(chunk), -1, 6), causal_windows=True)
-            else:
-                condition = model.constant.expand(len(chunk), h, -1)
-            zhat[chunk] = model.predictor(torch.from_numpy(z[rows]), condition).numpy()
+            zhat[chunk] = model.chunk_forecast(torch.from_numpy(z[rows]),
+                                               all_wrench[rows].reshape(len(chunk), -1, 6)).numpy()
     with atomic_path(out) as tmp, h5_writer(tmp) as f:
         f.create_dataset("z", data=z, chunks=True, compression="lzf")
         f.create_dataset("zhat", data=zhat, chunks=(min(n, 256), h, dim), compression="lzf")
