@@ -136,6 +136,17 @@ def test_data_made_again_must_match_the_records(tmp_path):
     _manifest(work / "data" / "wiping", [300, 310])
     with pytest.raises(TfsError, match="holds 2 episodes"):
         check_dataset(records, work / "data" / "wiping")
+    check_dataset(records, work / "data" / "wiping", complete=False)          # still being collected
+    manifest = work / "data" / "wiping" / "dataset.json"                     # two workers: seed 1 before seed 0
+    partial = json.loads(manifest.read_text())
+    _manifest(work / "data" / "wiping", [300, 310, 320])
+    partial["episodes"] = json.loads(manifest.read_text())["episodes"][1:][::-1]
+    manifest.write_text(json.dumps(partial))
+    check_dataset(records, work / "data" / "wiping", complete=False)
+    partial["episodes"][0]["seed"] = 7
+    manifest.write_text(json.dumps(partial))
+    with pytest.raises(TfsError, match="episode of seed 7: not in the records"):
+        check_dataset(records, work / "data" / "wiping", complete=False)
     check_dataset(records, work / "data" / "swiping")        # no record of it: nothing to compare
 
 

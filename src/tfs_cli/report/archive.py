@@ -134,18 +134,25 @@ def _episodes(manifest: Path) -> list[dict]:
 
 
 def check_dataset(records: Path, folder: Path, complete: bool = True) -> None:
-    """Refuse a re-collected dataset whose episodes differ from the records' manifest of it (or, with
-    `complete`, hold fewer)."""
+    """Refuse a re-collected dataset whose episodes differ from the records' manifest of it, episode by
+    seed (a dataset being collected lists its episodes as its workers finish them), or, with `complete`,
+    hold fewer."""
     recorded = records / "data" / folder.name / MANIFEST
     if not recorded.exists():
         return
     old, new = _episodes(recorded), _episodes(folder / MANIFEST)
-    for before, now in zip(old, new, strict=False):
-        if before != now:
+    by_seed = {e["seed"]: e for e in old}
+    for now in new:
+        before = by_seed.get(now["seed"])
+        if before == now:
+            continue
+        if before is None:
+            what = "not in the records"
+        else:
             field = next(k for k in EPISODE_KEYS if before[k] != now[k])
-            raise TfsError(f"{folder} differs from the records' {recorded} (episode of seed {now['seed']}: {field} "
-                           f"{now[field]!r}, recorded {before[field]!r}): these records were made on other data; "
-                           "archive this run into another folder")
+            what = f"{field} {now[field]!r}, recorded {before[field]!r}"
+        raise TfsError(f"{folder} differs from the records' {recorded} (episode of seed {now['seed']}: {what}): "
+                       "these records were made on other data; archive this run into another folder")
     if complete and len(new) < len(old):
         raise TfsError(f"{folder} holds {len(new)} episodes, the records' {recorded} {len(old)}: collect them all")
 
