@@ -334,7 +334,9 @@ def test_latents_a_continued_run_lacks_are_in_the_first_estimate_that_reads_them
     assert first.name == "train wm (none)"
     assert first.estimate_s == pytest.approx(fresh[first.name].estimate_s + frames * (1e-3 + 2e-3))
     later = [s for s in continued.values() if s.reads == Path("runs/wm/default") and s is not first]
-    assert later and all(s.estimate_s == fresh[s.name].estimate_s for s in later)      # computed once
+    assert later and all(s.estimate_s == fresh[s.name].estimate_s for s in later)      # computed once,
+    assert all(s.needs[-1] == first.name for s in later if not s.done)                  # the others wait for it
+    assert continued["train policy dp locking"].needs == ()                             # reads none: runs beside
     (tokenizer / "latents.h5").write_bytes(b"latents")
     assert plan_stages("cpu", cfg, rates)[[s.name for s in plan_stages("cpu", cfg, rates)].index(first.name)].estimate_s \
         == pytest.approx(fresh[first.name].estimate_s)

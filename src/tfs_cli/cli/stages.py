@@ -302,19 +302,23 @@ def _skip_unneeded(stages: list[Stage]) -> list[Stage]:
 
 
 def _charge_latents(stages: list[Stage], seconds: dict[Path, float]) -> list[Stage]:
-    """Add `seconds[run]`, computing a world-model run's latents of the store, to the first job to run
-    that reads them where no job to run writes them: the run is done but its latents file is absent
-    (a machine that continues from the records holds the carried weights only). A file of another
-    checkpoint or store is computed again too, and is not counted."""
-    charged = set()
+    """Where no job to run writes a world-model run's latents of the store but some read them (the run
+    is done, its latents file absent: a machine that continues from the records holds the carried
+    weights only), the first of those jobs computes them: `seconds[run]` go into its estimate and the
+    other readers wait for it, so the other core trains a job that needs no latents meanwhile. A file
+    of another checkpoint or store is computed again too, and is not counted."""
+    first: dict[Path, Stage] = {}
     for stage in stages:
         run = stage.reads
-        if stage.done or run is None or run in charged or (run / LATENTS).exists():
+        if stage.done or run is None or (run / LATENTS).exists():
+            continue
+        if run in first:
+            stage.needs = (*stage.needs, first[run].name)
             continue
         writer = next((s for s in stages if s.run == run and s.steps), None)     # its training, which writes them
         if writer is None or writer.done:
             stage.estimate_s += seconds[run]
-            charged.add(run)
+            first[run] = stage
     return stages
 
 
