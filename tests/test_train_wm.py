@@ -255,6 +255,19 @@ def test_two_trainings_that_need_missing_latents_compute_them_once(store, tmp_pa
     assert found[0][1].exists()
 
 
+def test_a_run_on_a_shared_tokenizer_trains_the_same_whether_its_latents_were_there_or_not(store, tmp_path):
+    """A machine that continues a run from its records lacks the tokenizer's latents: the run that
+    computes them must start from the same weights as one that found them (it did not, 12-24)."""
+    from tfs_cli.checkpoints import checkpoint_hash
+
+    train_wm(store, preset(steps=5), "wrench", tmp_path / "tokenizer")
+    train_wm(store, preset(steps=5), "none", tmp_path / "found", tokenizer=tmp_path / "tokenizer")
+    (tmp_path / "tokenizer" / "latents.h5").unlink()
+    train_wm(store, preset(steps=5), "none", tmp_path / "computed", tokenizer=tmp_path / "tokenizer")
+    assert (tmp_path / "tokenizer" / "latents.h5").exists()
+    assert checkpoint_hash(tmp_path / "computed") == checkpoint_hash(tmp_path / "found")
+
+
 def test_latents_on_a_read_only_file_system_are_read_without_a_lock(store, tmp_path, monkeypatch):
     """An archived tokenizer on a read-only mount: its fresh latents are read, no lock file is needed."""
     import errno

@@ -151,7 +151,9 @@ def latents_name(folder: Path) -> str:
 def ensure_latents(store_path: Path, wm_folder: Path) -> tuple[str, Path]:
     """(input key, file) of `wm_folder`'s latents of the store, computing them first when absent or
     stale (another checkpoint or another store). Two trainings that need the same latents at once
-    (the pipeline runs two jobs) compute them once: the second waits for the first's file."""
+    (the pipeline runs two jobs) compute them once: the second waits for the first's file. Computing
+    them leaves torch's random state as it was, so the caller's model starts from the same weights
+    whether the file was there or not (a run continued on another machine trains the same model)."""
     import h5py
 
     path, digest = wm_folder / LATENTS, checkpoint_hash(wm_folder)
@@ -164,5 +166,6 @@ def ensure_latents(store_path: Path, wm_folder: Path) -> tuple[str, Path]:
             with h5py.File(path, "r") as f:
                 fresh = f.attrs.get("checkpoint") == digest and f.attrs.get("store") == fingerprint
         if not fresh:
-            write_latents(load_wm(wm_folder), store_path, path, digest)
+            with torch.random.fork_rng(devices=[]):          # building the model draws its initial weights
+                write_latents(load_wm(wm_folder), store_path, path, digest)
     return f"features/wm/{latents_name(wm_folder)}", path
