@@ -149,27 +149,34 @@ def test_the_schedule_runs_the_lowest_group_first_then_the_longest_and_honours_n
     assert schedule.simulate(cells, 1) == 42
 
 
-def record_span(path: str, seconds: float, fail: bool = False) -> None:
-    """A training job's stand-in: sleeps, then writes its (start, end) to `path`."""
+def record_span(path: str, seconds: float, fail: bool = False, partner: str | None = None) -> None:
+    """A training job's stand-in: marks its start, waits (up to 60 s) for the `partner` job's start
+    mark if given, sleeps, then writes (start, end, whether the partner was seen running) to `path`."""
     start = time.time()
+    Path(path + ".started").touch()
+    while partner is not None and not Path(partner + ".started").exists() and time.time() < start + 60:
+        time.sleep(0.01)
     time.sleep(seconds)
     if fail:
         raise TfsError("the job could not read its store: rebuild it")
-    Path(path).write_text(json.dumps([start, time.time()]))
+    met = partner is not None and Path(partner + ".started").exists()
+    Path(path).write_text(json.dumps([start, time.time(), met]))
 
 
 def test_run_starts_jobs_side_by_side_in_processes_and_reports_a_failed_one(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     span = {n: str(tmp_path / f"{n}.json") for n in ("a", "b", "c")}
-    jobs = [Stage("a", Command("x", record_span, {"path": span["a"], "seconds": 1.5}), 2, False, True),
-            Stage("b", Command("x", record_span, {"path": span["b"], "seconds": 0.5}), 1, False, True),
+    jobs = [Stage("a", Command("x", record_span, {"path": span["a"], "seconds": 0.2, "partner": span["b"]}), 2,
+                  False, True),
+            Stage("b", Command("x", record_span, {"path": span["b"], "seconds": 0.2, "partner": span["a"]}), 1,
+                  False, True),
             Stage("c", Command("x", record_span, {"path": span["c"], "seconds": 0.1}), 1, False, True, ("b",))]
     alone, logged = [], []
     tail = Stage("tail", Command("x", print, {}), 1, False)
     schedule.run([*jobs, tail], 2, alone.append, lambda stage, status, s: logged.append((stage.name, status)),
                  console=None)
     a, b, c = (json.loads(Path(span[n]).read_text()) for n in "abc")
-    assert b[0] < a[1] and a[0] < b[1]                    # a and b overlapped
+    assert a[2] and b[2]                                   # a and b each saw the other running: side by side
     assert c[0] >= b[1]                                    # c waited for b
     assert [s.name for s in alone] == ["tail"] and sorted(logged) == [("a", "ran"), ("b", "ran"), ("c", "ran")]
     broken = Stage("broken", Command("x", record_span, {"path": str(tmp_path / "x"), "seconds": 0, "fail": True}),
@@ -218,9 +225,9 @@ def test_the_calibration_is_cached_per_preset_and_measures_each_job(tmp_path, mo
     load_or_calibrate(cfg, tmp_path, 2, again=True)
     assert len(calls) == 3
     assert "wm:none:shared" in training_jobs(cfg["pipeline"]) and "wm:wrench" in training_jobs(cfg["pipeline"])
-    wm, policy = measure_job(cfg, "wm:wrench", steps=1), measure_job(cfg, "dp", steps=1)
+    wm, policy = measure_job(cfg, "wm:wrench", steps=3), measure_job(cfg, "dp", steps=1)   # a median of 3 steps
     assert wm["step_s"] > 0 and wm["latents_s"] > 0 and policy["sample_s"] > 0 and policy["validation_s"] > 0
-    shared = measure_job(cfg, "wm:none:shared", steps=1)      # no tokenizer in the step: a fraction of it
+    shared = measure_job(cfg, "wm:none:shared", steps=3)      # no tokenizer in the step: a fraction of it
     assert 0 < shared["step_s"] < wm["step_s"] / 3
 
 
