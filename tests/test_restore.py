@@ -148,6 +148,13 @@ def test_data_made_again_must_match_the_records(tmp_path):
     with pytest.raises(TfsError, match="episode of seed 7: not in the records"):
         check_dataset(records, work / "data" / "wiping", complete=False)
     check_dataset(records, work / "data" / "swiping")        # no record of it: nothing to compare
+    _manifest(records / "data" / "swiping", [300, 310])       # archived while being collected ...
+    _manifest(work / "data" / "swiping", [300, 310, 320, 330])
+    check_dataset(records, work / "data" / "swiping", complete=False)       # ... which went on
+    check_dataset(records, work / "data" / "swiping")
+    _manifest(work / "data" / "swiping", [300, 311, 320, 330])
+    with pytest.raises(TfsError, match="episode of seed 1: frames 311, recorded 310"):
+        check_dataset(records, work / "data" / "swiping", complete=False)
 
 
 def test_pipeline_records_refuses_a_folder_that_is_no_archive(tmp_path, capsys, monkeypatch):

@@ -136,7 +136,8 @@ def _episodes(manifest: Path) -> list[dict]:
 def check_dataset(records: Path, folder: Path, complete: bool = True) -> None:
     """Refuse a re-collected dataset whose episodes differ from the records' manifest of it, episode by
     seed (a dataset being collected lists its episodes as its workers finish them), or, with `complete`,
-    hold fewer."""
+    hold fewer. A dataset that holds more episodes than the records (they were archived while it was
+    being collected) may hold seeds they lack."""
     recorded = records / "data" / folder.name / MANIFEST
     if not recorded.exists():
         return
@@ -144,7 +145,7 @@ def check_dataset(records: Path, folder: Path, complete: bool = True) -> None:
     by_seed = {e["seed"]: e for e in old}
     for now in new:
         before = by_seed.get(now["seed"])
-        if before == now:
+        if before == now or (before is None and len(new) > len(old)):
             continue
         if before is None:
             what = "not in the records"
