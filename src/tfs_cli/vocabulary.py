@@ -32,3 +32,4 @@ ABLATION_SETTINGS = ("wiping", "wiping_p", "swiping_p")   # Table III's columns
 # what the world model's predictor is conditioned on (Table II's rows, top to bottom)
 WM_CONDITIONS = {"none": "w/o Condition", "rgb": "RGB Image", "state": "Robot State", "wrench": "Wrist Wrench"}
 WRENCH = "wrench"                          # TacForeSight's condition, the default
+STREAMED_CONDITIONS = (WRENCH, "none")     # the conditions a policy reads at run time (touch and the wrench only)

@@ -37,7 +37,7 @@ from tfs_cli.cli.train import train_policy, train_wm
 from tfs_cli.data.manifest import MANIFEST, Manifest
 from tfs_cli.methods.registry import get_method
 from tfs_cli.sim.tasks.spec import load_task_spec
-from tfs_cli.vocabulary import EXPERT, NO_CHECKPOINT, REFERENCES, WRENCH
+from tfs_cli.vocabulary import EXPERT, NO_CHECKPOINT, REFERENCES, STREAMED_CONDITIONS, WRENCH
 from tfs_cli.workspace import EVAL, FIGURES, LATENTS, METRICS, MODEL, REPORT, STATE, TRIALS, Workspace
 
 WORKSPACE = Workspace()              # relative: the pipeline runs in its working folder
@@ -227,7 +227,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         steps = wm_cfg["steps"]
         estimate = _training_s(job, steps, resumable_steps(folder), wm_cfg["val_every"], fixed["job_start_s"])
         shared = shares_tokenizer(pipe, condition, seed)
-        if condition in (WRENCH, "none") and seed == 0:      # the latents it writes for the policies: z and ẑ
+        if condition in STREAMED_CONDITIONS and seed == 0:      # the latents it writes for the policies: z and ẑ
             estimate += frames * (job["forecast_s"] + (0 if shared else job["latents_s"]))   # (a shared run copies z)
         train_name = wm_stage(condition, seed)
         stages.append(Stage(train_name, Command("train wm", train_wm, {
@@ -276,7 +276,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
         fixed["report_s"], False))
     wm_latents_s = {ws.wm_run(c): frames * (rates["train"][wm_job(pipe, c)]["latents_s"]
                                              + rates["train"][wm_job(pipe, c)]["forecast_s"])
-                    for c in pipe["wm_conditions"] if c in (WRENCH, "none")}
+                    for c in pipe["wm_conditions"] if c in STREAMED_CONDITIONS}
     return _charge_latents(_skip_unneeded(stages), wm_latents_s)
 
 

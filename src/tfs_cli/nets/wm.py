@@ -22,7 +22,7 @@ from tfs_cli.nets.force import ForceEncoder
 from tfs_cli.nets.predictor import LatentPredictor
 from tfs_cli.nets.sigreg import sigreg
 from tfs_cli.nets.tactile import TactileTokenizer
-from tfs_cli.vocabulary import WM_CONDITIONS
+from tfs_cli.vocabulary import STREAMED_CONDITIONS, WM_CONDITIONS
 
 
 class ImageCondition(nn.Module):
@@ -120,7 +120,7 @@ class StreamingWM:
     predicts only when it re-plans."""
 
     def __init__(self, model: TacForceWM):
-        if model.condition not in ("wrench", "none"):
+        if model.condition not in STREAMED_CONDITIONS:
             raise ValueError("streaming supports the wrench and none conditions")
         self.model = model.eval()
         self.latents: list[torch.Tensor] = []

@@ -19,6 +19,7 @@ import torch
 from tfs_cli.inputs import ACTION_DIM, InputSpec
 from tfs_cli.methods.registry import get_method
 from tfs_cli.nets.wm import TacForceWM
+from tfs_cli.vocabulary import STREAMED_CONDITIONS
 
 STATE_DIM = 17
 DINOV2_DIM = 384
@@ -168,7 +169,7 @@ def measure_job(preset: dict, job: str, steps: int = 3, warmup: int = 1) -> dict
         frames = _normal(rng, (256, 2, 35, 20, 3), 0.05)
         with torch.no_grad():
             rates["latents_s"] = median_seconds(lambda: model.tokenizer(frames), 2) / len(frames)
-            if condition in ("wrench", "none"):
+            if condition in STREAMED_CONDITIONS:
                 chunk = _normal(rng, (256, model.horizon, preset["wm"]["dim"]), 1.0)
                 wrench = _normal(rng, (256, 4 * model.horizon, 6), 1.0)
                 rates["forecast_s"] = median_seconds(lambda: model.chunk_forecast(chunk, wrench), 2) / len(chunk)

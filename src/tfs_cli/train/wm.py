@@ -17,6 +17,7 @@ from tfs_cli.metrics import forecast_metrics
 from tfs_cli.nets.wm import TacForceWM
 from tfs_cli.train.loop import pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.windows import WindowSampler
+from tfs_cli.vocabulary import STREAMED_CONDITIONS
 from tfs_cli.workspace import LATENTS
 
 CONDITION_STREAMS = {"wrench": "frames/obs/wrench", "state": "frames/obs/state", "rgb": "frames/obs/rgb"}
@@ -76,7 +77,7 @@ def train_wm(store_path: Path, preset: dict, condition: str, out: Path, resume: 
         final = validate()
     finally:
         store.close()
-    if latents and condition in ("wrench", "none") and rank == 0:
+    if latents and condition in STREAMED_CONDITIONS and rank == 0:
         z = None
         if tokenizer is not None:                  # the frozen tokenizer's z of this store, as ensure_latents checked
             import h5py
