@@ -177,6 +177,7 @@ def test_run_starts_jobs_side_by_side_in_processes_and_reports_a_failed_one(tmp_
                  console=None)
     a, b, c = (json.loads(Path(span[n]).read_text()) for n in "abc")
     assert a[2] and b[2]                                   # a and b each saw the other running: side by side
+    assert b[0] < a[1] and a[0] < b[1]                    # a and b overlapped
     assert c[0] >= b[1]                                    # c waited for b
     assert [s.name for s in alone] == ["tail"] and sorted(logged) == [("a", "ran"), ("b", "ran"), ("c", "ran")]
     broken = Stage("broken", Command("x", record_span, {"path": str(tmp_path / "x"), "seconds": 0, "fail": True}),
