@@ -55,12 +55,21 @@ class StatePolicy:
         return actions
 
 
+class BatchSensitivePolicy(StatePolicy):
+    """StatePolicy whose actions shift with the batch size, as float kernels do (here by 2 mm a row)."""
+
+    def act(self, observation):
+        actions = super().act(observation)
+        actions[:, 0] += 2e-3 * len(actions)
+        return actions
+
+
 def load_test_policy(method, folder, device, frame_hz):
     """The plan's loader: methods name test policies."""
     if method == "expert":
         return ExpertPolicy(frame_hz)
     return {"dp": StatePolicy(), "kinedex": StatePolicy(needs_rgb=True),
-            "rdp": StatePolicy(bad=(BASE + 1, 5, "exit"))}[method]
+            "rdp": StatePolicy(bad=(BASE + 1, 5, "exit")), "foar": BatchSensitivePolicy()}[method]
 
 
 def short(name: str, seconds: float = 1.5) -> dict:
@@ -163,7 +172,72 @@ def test_one_or_two_workers_and_a_resume_give_the_same_records(tmp_path):
 def test_a_resumed_block_runs_in_its_original_batch(tmp_path):
     plan = make_plan(tmp_path, "r", [("dp", "wiping")], {"wiping": short("wiping")}, trials=5)
     jobs = pending_jobs(plan, {("dp", "wiping", 0), ("dp", "wiping", 1), ("dp", "wiping", 3)})
-    assert [(j.trials, j.skip) for j in jobs] == [(((2, BASE + 2), (3, BASE + 3)), {3}), (((4, BASE + 4),), set())]
+    assert [(j.trials, j.skip) for j in jobs] == [(((2, BASE + 2), (3, BASE + 3)), {3}), (((4, BASE + 4), (5, BASE + 5)),
+                                                                                       {5})]
+
+
+def test_a_shorter_rerun_for_a_video_reproduces_the_record(tmp_path):
+    """`--trials 1 --videos failures` runs trial 0 in the batch it had in a `--trials 3` run: the same record."""
+    specs = {"wiping": short("wiping", 1.0)}
+    run_bench(make_plan(tmp_path, "all", [("foar", "wiping")], specs))
+    run_bench(make_plan(tmp_path, "again", [("foar", "wiping")], specs, trials=1, videos="failures"))
+    first = {r["trial"]: r for r in read_records(tmp_path / "all" / TRIALS)[0]}
+    (again,) = read_records(tmp_path / "again" / TRIALS)[0]
+    assert without_wall_clock(again) == without_wall_clock(first[0])
+    assert again["batch"] == {"first": 0, "rows": 2} and first[2]["batch"] == {"first": 2, "rows": 2}
+    assert (tmp_path / "again/videos/foar/wiping/trial_000.mp4").stat().st_size > 0
+    alone = outcomes(BatchSensitivePolicy(), specs["wiping"], load_preset("test")["sim"], [(0, BASE)], timeline_hz=5)[0]
+    assert alone.batch == (0, 1) and alone.timeline["speed_mm_s"] != again["timeline"]["speed_mm_s"]   # a batch of 1 differs
+
+
+def test_the_timeline_and_failure_class_follow_the_physics(sim_cfg):
+    """The expert touches the vase, then wipes it to 100%: its timeline shows no contact at the start,
+    contact while wiping and a progress that only rises; holding still never reaches the perturbation's
+    trigger on Wiping-P and never touches the reader on Swiping."""
+    from tfs_cli.bench.timeline import failure_class
+    from tfs_cli.methods.reference.runtime import ZeroPolicy
+    from tfs_cli.trials import make_record
+
+    def trial(policy, setting):
+        spec = load_task_spec(setting)
+        (outcome,) = outcomes(policy, spec, sim_cfg, [(0, BASE)], timeline_hz=5).values()
+        record = make_record("m", setting, spec["type"], outcome, None, 30)
+        return record, failure_class(record, 5.0, spec.get("perturbation") is not None)
+
+    expert, expert_class = trial(ExpertPolicy(30), "wiping_p")
+    timeline = expert["timeline"]
+    assert expert_class == "success" and timeline["hz"] == 5 and timeline["progress"][-1] == 1.0
+    assert len(timeline["progress"]) == -(-expert["episode_frames"] // 6)        # every 6th frame and the last
+    assert np.all(np.diff(timeline["progress"]) >= 0) and timeline["contact"][0] == 0
+    touching = np.flatnonzero(timeline["contact"])
+    first_progress = np.flatnonzero(np.asarray(timeline["progress"]) > 0)[0]
+    assert touching[0] <= first_progress and timeline["contact"][first_progress] == 1   # wiping needs contact
+    assert max(timeline["speed_mm_s"]) > 20                                            # it moved to the vase
+    assert trial(ZeroPolicy(), "wiping_p")[1] == "stalled_before_trigger"
+    held, held_class = trial(ZeroPolicy(), "swiping")
+    assert held_class == "no_contact" and max(held["timeline"]["speed_mm_s"]) < 10
+
+
+@pytest.mark.parametrize(("timeline", "fields", "expected"), [
+    ({"contact": [0, 1, 1, 0, 0], "progress": [0, 0.2, 0.3, 0.3, 0.3]}, {}, "lost_contact"),
+    ({"contact": [0, 1, 1, 1, 1], "progress": [0, 0.2, 0.3, 0.3, 0.3]}, {}, "stalled"),
+    ({"contact": [0, 1, 1, 1, 1], "progress": [0, 0.2, 0.3, 0.3, 0.4]}, {}, "slow"),
+    ({"contact": [0, 0, 0, 0, 0], "progress": [0, 0, 0, 0, 0]}, {}, "no_contact"),
+    ({"contact": [0, 1, 1, 1, 1], "progress": [0, 0.2, 0.3, 0.3, 0.4]}, {"failure": "policy error: E: x"}, "error"),
+    ({"contact": [0, 1, 1, 1, 1], "progress": [0, 0.2, 0.3, 0.3, 0.4]}, {"perturbed": True}, "stalled_before_trigger"),
+    (None, {}, "timeout"),
+    (None, {"perturbed": True}, "stalled_before_trigger"),
+    (None, {"success": True}, "success"),
+])
+def test_failure_classes_follow_their_rules(timeline, fields, expected):
+    """The last 2 s (two samples at 1 Hz) decide between lost contact, a stall and running out of time."""
+    from tfs_cli.bench.timeline import failure_class
+
+    perturbed = fields.pop("perturbed", False)
+    record = {"success": False, "failure": "timeout", "perturbation_time": None, **fields}
+    if timeline is not None:
+        record["timeline"] = {"hz": 1, **timeline, "stage": [0] * 5, "speed_mm_s": [0] * 5}
+    assert failure_class(record, 2.0, perturbed) == expected
 
 
 def test_a_worker_that_dies_fails_only_its_trial(tmp_path):

@@ -340,3 +340,37 @@ def test_the_paired_table_three_compares_recovery_times_where_both_recovered(tmp
     gate = {row.key: row for row in table_paired(trials, table_three(trials)).rows}["no_adaptive_gate"].cells
     assert gate["recovery"].mean == pytest.approx(-1.5) and gate["recovery"].n == 12 and gate["recovery"].p < 0.001
     assert gate["wiping_p"].mean == pytest.approx(0.4)
+
+
+def test_the_failure_and_progress_figures_come_from_the_records_alone(capsys, tmp_path):
+    """Records with timelines give both figures; records written before timelines existed still give
+    the failure classes their fields allow (a perturbation that never fired), and a warning for the plot."""
+    from tfs_cli.report.behaviour import failure_counts, mean_progress
+    from tfs_cli.report.records import as_trial
+
+    def timed(method, setting, trial, progress):
+        timeline = {"hz": 5, "every_frames": 6, "progress": progress, "stage": [0] * len(progress),
+                    "contact": [1] * len(progress), "speed_mm_s": [10] * len(progress)}
+        return record(method, setting, trial, progress[-1], failure="" if progress[-1] == 1.0 else "timeout",
+                      timeline=timeline)
+
+    rising = [min(1.0, k / 20) for k in range(1, 21)]
+    records = [timed("expert", "wiping", k, rising) for k in range(3)]
+    records += [timed("dp", "wiping", k, [0.1] * 50) for k in range(3)]
+    folder = write_results(tmp_path / "timed", records)
+    figures = tmp_path / "figures"
+    code, _, err = run(capsys, "report", str(folder), "--figures", str(figures))
+    assert code == 0, err
+    for stem in ("failure_modes", "progress"):
+        assert (figures / f"{stem}.png").read_bytes()[:4] == b"\x89PNG"
+    trials = [as_trial(r) for r in records]
+    assert failure_counts(trials)["dp", "wiping"] == {"stalled": 3}
+    times, mean = mean_progress([t for t in trials if t.method == "expert"], 10.0)
+    assert len(times) == 50 and mean[19] == 1.0 and mean[-1] == 1.0          # a finished trial holds its score
+
+    old = [record("dp", "wiping_p", k, 0.3, failure="timeout") for k in range(2)]
+    old[1]["perturbation_time"] = 4.0
+    code, _, err = run(capsys, "report", str(write_results(tmp_path / "old", old)), "--figures", str(tmp_path / "f2"))
+    assert code == 0 and "no record holds a timeline" in err
+    assert failure_counts([as_trial(r) for r in old])["dp", "wiping_p"] == {"stalled_before_trigger": 1, "timeout": 1}
+    assert (tmp_path / "f2/failure_modes.png").exists() and not (tmp_path / "f2/progress.png").exists()

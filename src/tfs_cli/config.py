@@ -179,6 +179,8 @@ def _check(preset: dict[str, Any]) -> None:
         raise TfsError(
             "sim.rates must nest: physics_hz divisible by wrench_hz, wrench_hz by frame_hz (e.g. 600/120/30)"
         )
+    if rates["frame_hz"] % preset["bench"]["timeline_hz"]:
+        raise TfsError(f"bench.timeline_hz must divide sim.rates.frame_hz ({rates['frame_hz']}), e.g. 5 or 10")
     ctrl = preset["sim"]["controller"]
     if len(ctrl["home"]) != 7:
         raise TfsError(f"sim.controller.home needs 7 joint angles (rad), got {len(ctrl['home'])}")

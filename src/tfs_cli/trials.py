@@ -33,7 +33,9 @@ def make_record(method: str, setting: str, task: str, outcome, checkpoint: str |
             "recovery_time": o.recovery_time, "episode_frames": o.frames, "sim_seconds": o.frames / frame_hz,
             "wall_seconds": round(o.setup_s + o.sim_s + o.policy_s, 4), "latency_ms": _quantiles(o.latencies),
             "replan_latency_ms": _quantiles(o.replans), "failure": o.failure, "checkpoint": checkpoint,
-            "tfs_version": __version__}
+            "tfs_version": __version__,
+            "batch": None if o.batch is None else {"first": o.batch[0], "rows": o.batch[1]},
+            "timeline": o.timeline}
 
 
 def _quantiles(seconds: list[float]) -> dict[str, float] | None:
@@ -96,7 +98,22 @@ def check_record(obj: object, where: str) -> dict:
     _integer(obj, "episode_frames", where, optional=True)
     _latency(obj, "latency_ms", where)
     _latency(obj, "replan_latency_ms", where)
+    _timeline(obj.get("timeline"), where)
     return obj
+
+
+def _timeline(value: object, where: str) -> None:
+    """None, or a timeline: hz and columns of one length with numbers in them."""
+    if value is None:
+        return
+    columns = ("progress", "stage", "contact", "speed_mm_s")
+    if not isinstance(value, dict) or not isinstance(value.get("hz"), int) or value["hz"] <= 0 or not all(
+            isinstance(value.get(c), list) for c in columns):
+        raise _fail(where, f"'timeline' must be an object with a positive integer 'hz' and the lists {', '.join(columns)}")
+    lengths = {len(value[c]) for c in columns}
+    if len(lengths) != 1 or not all(isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+                                    for c in columns for x in value[c]):
+        raise _fail(where, "'timeline' lists must have one length and hold finite numbers")
 
 
 def read_records(path: Path) -> tuple[list[dict], list[str]]:

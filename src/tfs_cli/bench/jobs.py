@@ -16,6 +16,7 @@ from pathlib import Path
 
 from tfs_cli.bench.plan import BenchPlan, Job
 from tfs_cli.bench.records import Outcome, cost_of
+from tfs_cli.bench.timeline import failure_class
 from tfs_cli.bench.user import UserPolicy, make_user_policy
 from tfs_cli.errors import TfsError, file_error
 from tfs_cli.trials import make_record
@@ -105,16 +106,25 @@ def run_job(ctx: Context, job: Job, emit: Emit) -> None:
         _worker["cameras"] = _worker["cameras"] or CameraPool(camera["width"], camera["height"])
         cameras = _worker["cameras"]
     spec = ctx.specs[job.setting]
-    checkpoint = ctx.checkpoints.get(f"{job.method}/{job.setting}")
 
     def on_outcome(outcome: Outcome) -> None:
         if outcome.trial in job.skip:
             return
         if outcome.episode is not None and (ctx.videos == "all" or not outcome.success):
             write_trial_video(ctx, job, outcome)
-        emit(make_record(job.method, job.setting, spec["type"], outcome, checkpoint, ctx.frame_hz), cost_of(outcome))
+        emit(trial_record(ctx, job, outcome), cost_of(outcome))
 
-    run_trials(policy, spec, ctx.sim_cfg, list(job.trials), on_outcome, cameras, keep_frames=videos)
+    run_trials(policy, spec, ctx.sim_cfg, list(job.trials), on_outcome, cameras, keep_frames=videos,
+               timeline_hz=ctx.preset["bench"]["timeline_hz"])
+
+
+def trial_record(ctx: Context, job: Job, outcome: Outcome) -> dict:
+    """The trials.jsonl line of one trial, with its failure class (`tfs_cli.bench.timeline`)."""
+    spec = ctx.specs[job.setting]
+    record = make_record(job.method, job.setting, spec["type"], outcome, ctx.checkpoints.get(f"{job.method}/{job.setting}"),
+                         ctx.frame_hz)
+    record["failure_class"] = failure_class(record, ctx.preset["bench"]["stall_s"], spec.get("perturbation") is not None)
+    return record
 
 
 def write_trial_video(ctx: Context, job: Job, outcome: Outcome) -> None:
@@ -140,6 +150,4 @@ def after_crash(ctx: Context, job: Job, recorded: set[int], reason: str) -> tupl
     left = [(k, seed) for k, seed in job.trials if k not in recorded | job.skip]
     if len(job.trials) > 1:
         return [Job(job.method, job.setting, (trial,)) for trial in left], []
-    spec, checkpoint = ctx.specs[job.setting], ctx.checkpoints.get(f"{job.method}/{job.setting}")
-    return [], [(make_record(job.method, job.setting, spec["type"], Outcome(k, seed, failure=reason), checkpoint,
-                             ctx.frame_hz), cost_of(Outcome(k, seed))) for k, seed in left]
+    return [], [(trial_record(ctx, job, Outcome(k, seed, failure=reason)), cost_of(Outcome(k, seed))) for k, seed in left]

@@ -1,11 +1,12 @@
 """What a benchmark runs: the (method, setting) cells, their checkpoints, and the jobs.
 
 A job is a block of `bench.batch` consecutive trials of one cell (0…9, 10…19, …), stepped in
-lockstep by one worker. The blocks are fixed by the plan, not by what is left to do: a resumed
-block runs all its trials again and records only the missing ones, so every trial is always
-simulated in the same batch, and a policy whose rows are only approximately independent of
-the batch (floating-point kernels differ with the batch size) still gives the same records
-on any number of workers and after a resume. Cells are in table order; jobs follow the cells.
+lockstep by one worker. The blocks are fixed by the batch size alone, not by what is left to do
+nor by `--trials`: a resumed block runs all its trials again and records only the missing ones,
+and `--trials 4` runs trials 0…9 and records 0…3, so every trial is always simulated in the same
+batch, and a policy whose rows are only approximately independent of the batch (floating-point
+kernels differ with the batch size) still gives the same records on any number of workers, after
+a resume and in a shorter re-run for its video. Cells are in table order; jobs follow the cells.
 """
 
 from __future__ import annotations
@@ -97,7 +98,8 @@ def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
     one error, with the commands that make them. Refuses checkpoints trained on an evaluation seed, and adds a warning to
     `plan.warnings` for each checkpoint whose training data held no demo of the setting it runs on."""
     missing, hashes = [], {}
-    seeds = [trial_seed(plan.seed_base, k) for k in range(plan.trials)]
+    padded = -(-plan.trials // plan.batch) * plan.batch          # the unrecorded trials that fill the last block
+    seeds = [trial_seed(plan.seed_base, k) for k in range(padded)]
     for method, setting in plan.cells:
         folder = Workspace(runs=plan.runs).policy_run(method, setting)
         if method in NO_CHECKPOINT or method in plan.policies:
@@ -118,12 +120,13 @@ def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
 
 
 def pending_jobs(plan: BenchPlan, done: set[tuple[str, str, int]]) -> list[Job]:
-    """The blocks that hold a trial without a record, in cell order."""
+    """The blocks that hold a trial without a record, in cell order. A block always has `batch` rows: the
+    trials past `trials` run unrecorded, so trial k runs in the same batch whatever `--trials` is."""
     jobs = []
     for method, setting in plan.cells:
         for first in range(0, plan.trials, plan.batch):
-            block = range(first, min(first + plan.batch, plan.trials))
-            skip = frozenset(k for k in block if (method, setting, k) in done)
+            block = range(first, first + plan.batch)
+            skip = frozenset(k for k in block if (method, setting, k) in done or k >= plan.trials)
             if len(skip) < len(block):
                 jobs.append(Job(method, setting, tuple((k, trial_seed(plan.seed_base, k)) for k in block), skip))
     return jobs

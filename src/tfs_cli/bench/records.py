@@ -51,6 +51,8 @@ class Outcome:
     latencies: list[float] = field(default_factory=list)   # s, every policy call the trial took part in
     replans: list[float] = field(default_factory=list)     # s, those that re-planned
     episode: Episode | None = None             # the frames, when kept for a video
+    timeline: dict | None = None               # tfs_cli.bench.timeline.Timeline.as_record()
+    batch: tuple[int, int] | None = None       # (first trial, rows) of the lockstep batch it ran in
 
 
 def cost_of(outcome: Outcome) -> dict[str, float]:

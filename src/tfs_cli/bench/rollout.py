@@ -27,6 +27,7 @@ import numpy as np
 
 from tfs_cli import __version__
 from tfs_cli.bench.records import Outcome
+from tfs_cli.bench.timeline import Timeline
 from tfs_cli.data.episode import Episode
 from tfs_cli.sim.actions import command_from_action
 from tfs_cli.sim.cell import Cell
@@ -62,7 +63,7 @@ class Row:
     """One trial's simulation (a row of the bench's batch, or the episode of a `tfs_cli.envs` env)."""
 
     def __init__(self, index: int, trial: int, seed: int, spec: dict, sim_cfg: dict, cameras: CameraPool | None,
-                 keep: bool):
+                 keep: bool, timeline_hz: int | None = None):
         self.index, self.outcome = index, Outcome(trial, seed)
         start = time.perf_counter()
         self.task = make_task(spec, seed)
@@ -72,6 +73,8 @@ class Row:
         self.loop = EpisodeLoop(cell, sim_cfg, seed=seed, camera=camera)
         self.task.reset(self.loop)
         self.horizon = self.task.horizon_frames
+        self.timeline = None if timeline_hz is None else Timeline(timeline_hz, sim_cfg["rates"]["frame_hz"],
+                                                                   cell.tcp_pose()[0])
         self.recording = Recording() if keep else None
         self.progress: list[float] = []
         self.stages: list[int] = []
@@ -117,19 +120,27 @@ class Row:
             self.recording.frames.append(frame)
             self.progress.append(self.task.score)
             self.stages.append(self.task.stage)
+        failure = self._ending(policy_done)
+        if self.timeline is not None:
+            self.timeline.sample(self.outcome.frames, self.task, self.loop.cell.tcp_pose()[0], last=failure is not None)
+        return False if failure is None else self.end(failure)
+
+    def _ending(self, policy_done: bool) -> str | None:
+        """Why the trial ends after this frame ("" on success), or None while it goes on."""
         if self.task.success:
-            return self.end("")
+            return ""
         if policy_done:
-            return self.end("the policy finished without success")
+            return "the policy finished without success"
         if self.outcome.frames >= self.horizon:
-            return self.end("timeout")
-        return False
+            return "timeout"
+        return None
 
     def end(self, failure: str) -> bool:
         out, task = self.outcome, self.task
         out.failure = failure
         out.score, out.stage = float(task.score), int(task.stage)
         out.success = bool(task.success) and not failure
+        out.timeline = self.timeline.as_record() if self.timeline is not None and self.timeline.progress else None
         if task.events:
             out.perturbation_time, out.recovery_time = task.events[0].time, task.events[0].recovery_time
         if self.recording is not None and self.recording.frames:
@@ -154,26 +165,30 @@ class _Rerun(Exception):
 
 
 def run_trials(policy, spec: dict, sim_cfg: dict, trials: list[tuple[int, int]], on_outcome: Callable[[Outcome], None],
-               cameras: CameraPool | None = None, keep_frames: bool = False) -> None:
+               cameras: CameraPool | None = None, keep_frames: bool = False, timeline_hz: int | None = None) -> None:
     """Run (trial, seed) pairs in lockstep; `on_outcome` is called as each trial ends. `cameras`
     renders the wrist view (for a policy that needs RGB, or for videos); `keep_frames` keeps
-    each trial's frames in its outcome (for videos)."""
+    each trial's frames in its outcome (for videos); `timeline_hz` samples each trial's timeline
+    (`tfs_cli.bench.timeline`; None: none). Each outcome's `batch` is (first trial, rows) of the
+    lockstep batch it ran in."""
     try:
-        _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames)
+        _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames, timeline_hz)
     except _Rerun as rerun:
         for trial in rerun.trials:
-            run_trials(policy, spec, sim_cfg, [trial], on_outcome, cameras, keep_frames)
+            run_trials(policy, spec, sim_cfg, [trial], on_outcome, cameras, keep_frames, timeline_hz)
 
 
-def _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames) -> None:
+def _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames, timeline_hz) -> None:
     rows = []
     for trial, seed in trials:
         try:
-            rows.append(Row(len(rows), trial, seed, spec, sim_cfg, cameras, keep_frames))
+            rows.append(Row(len(rows), trial, seed, spec, sim_cfg, cameras, keep_frames, timeline_hz))
         except Exception as exc:                       # the trial cannot start: recorded, the others run
             on_outcome(Outcome(trial, seed, failure=f"setup error: {type(exc).__name__}: {exc}"))
     if not rows:
         return
+    for row in rows:
+        row.outcome.batch = (trials[0][0], len(trials))
     seeds = [row.outcome.seed for row in rows]
     if getattr(policy, "privileged", False):
         policy.reset(seeds, [row.task for row in rows])

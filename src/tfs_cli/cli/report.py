@@ -56,7 +56,8 @@ def report(
     out: Annotated[Path, typer.Option("--out",
                                       help="Write the report to this file (default: standard output).")] = None,
     figures: Annotated[Path, typer.Option("--figures",
-                                          help="Write the Table I bar chart (PNG and PDF) into this folder.")] = None,
+                                          help="Write the Table I bar chart, the failure classes and the "
+                                                               "completion over time (PNG and PDF) into this folder.")] = None,
     wm_eval: Annotated[list[Path], typer.Option("--wm-eval", metavar="JSON",
                                                 help="A `tfs eval wm --json` file or the results.json of "
                                                      "python -m tfs_cli.evaluate.conditions, for Table II "
@@ -69,6 +70,7 @@ def report(
     from tfs_cli import vocabulary
     from tfs_cli.atomic import atomic_path
     from tfs_cli.report import tables as t
+    from tfs_cli.report.behaviour import failure_chart, progress_chart
     from tfs_cli.report.figures import table_chart
     from tfs_cli.report.records import Records, load_records
     from tfs_cli.report.render import render
@@ -113,6 +115,13 @@ def report(
             png, pdf = table_chart(table1, figures)
             images[table1.title] = png.read_bytes()
             err.print(f"wrote {escape(str(png))}, {escape(str(pdf))}")
+        for title, paths in (("How the trials ended", failure_chart(trials, figures)),
+                             ("Completion over time", progress_chart(trials, figures))):
+            if paths is None:
+                err.print("[yellow]warning:[/] no record holds a timeline (benched before records carried one), so no progress plot")
+                continue
+            images[title] = paths[0].read_bytes()
+            err.print(f"wrote {escape(str(paths[0]))}, {escape(str(paths[1]))}")
     preamble = [f"{len(trials)} trials from {', '.join(map(str, sources))}" if sources else "no trial records"]
     preamble += [f"world-model evaluations: {', '.join(map(str, wm_eval))}"] if wm_eval else []
     text = render(tables, fmt, preamble, images)

@@ -11,8 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from tfs_cli.bench.timeline import failure_class
 from tfs_cli.errors import TfsError
 from tfs_cli.trials import read_records
+from tfs_cli.vocabulary import PERTURBED
 from tfs_cli.workspace import TRIALS
 
 
@@ -27,9 +29,12 @@ class Trial:
     score: float
     success: bool
     recovery_time: float | None = None
+    perturbation_time: float | None = None
     episode_frames: int | None = None
     latency_ms: dict = field(default_factory=dict)
     replan_latency_ms: dict = field(default_factory=dict)
+    failure_class: str = ""                        # tfs_cli.bench.timeline.FAILURE_CLASSES
+    timeline: dict | None = field(default=None, compare=False)
 
     @property
     def key(self) -> tuple[str, str, int]:
@@ -53,8 +58,11 @@ def as_trial(record: dict) -> Trial:
     return Trial(method=record["method"], setting=record["setting"], trial=record["trial"], seed=record["seed"],
                  score=float(record["score"]), success=record["success"],
                  recovery_time=None if record.get("recovery_time") is None else float(record["recovery_time"]),
+                 perturbation_time=None if record.get("perturbation_time") is None else float(record["perturbation_time"]),
                  episode_frames=record.get("episode_frames"), latency_ms=_latency(record.get("latency_ms")),
-                 replan_latency_ms=_latency(record.get("replan_latency_ms")))
+                 replan_latency_ms=_latency(record.get("replan_latency_ms")),
+                 failure_class=record.get("failure_class") or failure_class(record, 0.0, record["setting"] in PERTURBED),
+                 timeline=record.get("timeline"))
 
 
 def trials_file(path: Path) -> Path:

@@ -93,6 +93,18 @@ class Task:
     def object_names(self) -> list[str]:
         return [self.cell.model.body(i).name for i in self._object_ids]
 
+    def held_contact(self) -> bool:
+        """Whether the held object (the second of `object_names`: the tool, card, tube, bulb or the wire's
+        ferrule) touches anything but the robot and the rest of its own body tree (the table or a task object)."""
+        m, d = self.cell.model, self.cell.data
+        held = int(self._object_ids[1])
+        ignored = {int(m.body_rootid[held]), int(m.body_rootid[m.site_bodyid[self.cell.tcp_site]])}
+        for geom1, geom2 in zip(d.contact.geom1, d.contact.geom2, strict=True):
+            body1, body2 = int(m.geom_bodyid[geom1]), int(m.geom_bodyid[geom2])
+            if held in (body1, body2) and int(m.body_rootid[body2 if body1 == held else body1]) not in ignored:
+                return True
+        return False
+
 
 def place_in_grasp(loop: EpisodeLoop, body: str, half_thickness: float, below_tcp: float, grip_force: float) -> None:
     """Put a free body between the pads at the home pose and close the gripper on it.

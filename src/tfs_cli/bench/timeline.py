@@ -1,0 +1,84 @@
+"""What a trial did over time, and why it failed, from its record alone.
+
+`Timeline` samples a running trial every 1/`bench.timeline_hz` s (and at its last frame): the task's
+completion score (progress, 0–1), the stages reached, whether the held object touches anything but the
+robot (`Task.held_contact`) and the TCP speed (mm/s, over the last sample interval). It travels in the
+record as columns (`timeline`), a few kB per trial, so `tfs report` draws progress and failure figures
+without any checkpoint.
+
+`failure_class` names how a trial ended (docs/benchmark.md#failure-classes), first rule that holds:
+
+| class | rule |
+|---|---|
+| success | the trial succeeded |
+| error | it ended on anything but the horizon (an error, a NaN, the policy finishing without success) |
+| no_contact | the held object never touched anything |
+| stalled_before_trigger | a perturbation setting whose perturbation never fired: the policy never reached its trigger |
+| lost_contact | the held object touched nothing in the last `stall_s` seconds, having touched before |
+| stalled | in contact, but the progress did not rise in the last `stall_s` seconds |
+| slow | the progress was still rising when the horizon came: it ran out of time |
+
+A record without a timeline (written before it existed) is classed as far as its fields allow: `success`,
+`error`, `stalled_before_trigger`, else `timeout`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+FAILURE_CLASSES = ("success", "error", "no_contact", "stalled_before_trigger", "lost_contact", "stalled", "slow",
+                   "timeout")
+
+
+class Timeline:
+    """Samples of one trial at `hz` (a divisor of `frame_hz`): call `sample` after every frame."""
+
+    def __init__(self, hz: int, frame_hz: int, tcp_position: np.ndarray):
+        if frame_hz % hz:
+            raise ValueError(f"bench.timeline_hz {hz} must divide the frame rate {frame_hz}")
+        self.every, self.hz, self.frame_hz = frame_hz // hz, hz, frame_hz
+        self.progress: list[float] = []
+        self.stage: list[int] = []
+        self.contact: list[int] = []
+        self.speed: list[int] = []
+        self._position = np.array(tcp_position, float)      # m, at the last sample (or the start)
+        self._frames_since = 0
+
+    def sample(self, frame: int, task, tcp_position: np.ndarray, last: bool = False) -> None:
+        """Frame `frame` (the count of frames run) has ended with the TCP at `tcp_position` (3,) m; record
+        it when due or when it is the trial's `last`."""
+        self._frames_since += 1
+        if frame % self.every and not last:
+            return
+        speed = 1000.0 * float(np.linalg.norm(tcp_position - self._position)) * self.frame_hz / self._frames_since
+        self._position, self._frames_since = np.array(tcp_position, float), 0
+        self.progress.append(round(float(task.score), 4))
+        self.stage.append(int(task.stage))
+        self.contact.append(int(task.held_contact()))
+        self.speed.append(int(round(speed)))
+
+    def as_record(self) -> dict:
+        return {"hz": self.hz, "every_frames": self.every, "progress": self.progress, "stage": self.stage,
+                "contact": self.contact, "speed_mm_s": self.speed}
+
+
+def failure_class(record: dict, stall_s: float, perturbed: bool) -> str:
+    """The class of one trial record (the table in this module's docstring); `perturbed`: its setting has a
+    perturbation."""
+    if record["success"]:
+        return "success"
+    if record.get("failure", "timeout") != "timeout":
+        return "error"
+    timeline = record.get("timeline")
+    if timeline and not any(timeline["contact"]):
+        return "no_contact"
+    if perturbed and record.get("perturbation_time") is None:
+        return "stalled_before_trigger"
+    if not timeline:
+        return "timeout"
+    window = max(1, int(round(stall_s * timeline["hz"])))
+    contact, progress = timeline["contact"][-window:], timeline["progress"]
+    if not any(contact):
+        return "lost_contact"
+    before = progress[-window - 1] if len(progress) > window else 0.0
+    return "slow" if progress[-1] > before + 1e-6 else "stalled"
