@@ -214,3 +214,48 @@ def test_foar_runtime_shifts_predicted_contact_only_while_none_is_felt(demos, tr
     felt_shifted, _, fired = foar_rollout(policy, pressed, 0.003)
     assert not fired.any()
     np.testing.assert_array_equal(felt_shifted, felt_plain)
+
+
+def test_the_privileged_row_reads_the_true_object_poses(demos, tmp_path, sim_cfg):
+    """Its cached features are the episodes' object poses; its condition follows them relative to the TCP;
+    trained, it loads as a runtime that takes the tasks, renders nothing and runs a bench trial."""
+    import shutil
+
+    import h5py
+
+    from tfs_cli.bench.rollout import run_trials
+    from tfs_cli.data.episode import read_episode
+    from tfs_cli.sim.tasks.spec import load_task_spec
+    from tfs_cli.train.features import POSES_KEY
+
+    store = tmp_path / "store.h5"
+    shutil.copy(demos[0], store)                       # the session's store stays without the features
+    cfg = policy_preset(train_policy={"steps": 20, "batch": 8, "val_every": 20})
+    train_policy(store, cfg, "privileged", tmp_path / "run", tasks=["swiping"])
+    with h5py.File(store, "r") as f:
+        poses, start, length = f[POSES_KEY][:], int(f["episodes/start"][2]), int(f["episodes/length"][2])
+        seed = int(f["episodes/seed"][2])
+    folder = json.loads(TrainingStore(store).file.attrs["sources"])[0]
+    truth = read_episode(f"{folder}/episodes/episode_{seed:06d}.h5").arrays["privileged/object_poses"]
+    np.testing.assert_array_equal(poses[start: start + length, :14], truth.reshape(length, 14))
+    assert not poses[:, 14:].any()                                     # swiping has two objects of three slots
+
+    policy = load_policy(tmp_path / "run")
+    model = policy.model
+    batch = PolicySampler(TrainingStore(store), np.arange(5), model.spec, seed=0).batch(0, 4)
+    moved, followed = dict(batch), dict(batch)
+    moved["vision"] = batch["vision"].clone()
+    moved["vision"][..., 0] += 0.05                                    # the reader 5 cm along x
+    followed["vision"] = moved["vision"]
+    followed["state"] = batch["state"].clone()
+    followed["state"][..., 0] += 0.05                                  # and the TCP with it
+    with torch.no_grad():
+        assert not torch.allclose(model.image_features(batch), model.image_features(moved))
+        features = model.image_features(followed)[..., :3]
+        assert torch.allclose(features, model.image_features(batch)[..., :3], atol=1e-5)   # relative to the TCP
+    assert policy.privileged and not policy.needs_rgb
+    spec = load_task_spec("swiping")
+    spec["horizon_s"] = 0.5
+    found = []
+    run_trials(policy, spec, sim_cfg, [(0, 100000), (1, 100001)], found.append)
+    assert len(found) == 2 and all(o.failure == "timeout" and o.frames == 15 for o in found)

@@ -15,9 +15,12 @@ ABLATIONS = {"parallel_fusion": "Parallel fusion", "no_force_condition": "w/o fo
              "no_adaptive_gate": "w/o adaptive gate"}
 # reference rows beside the expert's, never ranked: hold the pose, the demos' mean action, one demo open-loop
 REFERENCES = {ZERO: "Hold still (zero)", MEAN: "Mean action (mean)", REPLAY: "Open-loop replay (replay)"}
-UNRANKED = (EXPERT, *REFERENCES)         # the rows under the rule, in this order
+# the upper bound that reads the objects' true poses instead of the camera (methods/privileged): never ranked
+PRIVILEGED = "privileged"
+UNRANKED = (EXPERT, *REFERENCES, PRIVILEGED)     # the rows under the rule, in this order
 NO_CHECKPOINT = (EXPERT, ZERO)           # run without a run folder
-TITLES = {OURS: "Ours", **ABLATIONS, **BASELINES, EXPERT: "Expert (scripted ceiling)", **REFERENCES}
+TITLES = {OURS: "Ours", **ABLATIONS, **BASELINES, EXPERT: "Expert (scripted ceiling)", **REFERENCES,
+          PRIVILEGED: "DP on true object poses (privileged)"}
 METHODS = tuple(TITLES)                  # every name `tfs bench --methods` accepts
 
 TABLE_I_METHODS = (*BASELINES, OURS)       # Table I's rows, top to bottom

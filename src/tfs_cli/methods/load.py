@@ -31,7 +31,7 @@ def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = 
         from tfs_cli.nets.wm import StreamingWM
 
         wm = StreamingWM(load_wm(folder / WM).to(device))
-    if meta.get("vision_key"):
+    if meta.get("vision_key", "").startswith("features/vision/"):      # a frozen camera encoder (not privileged poses)
         from tfs_cli.nets.vision import make_vision_encoder
 
         vision = make_vision_encoder(preset["policy"]["vision"], vision_weights or meta.get("vision_weights")).to(device)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from tfs_cli.errors import TfsError
 from tfs_cli.nets.chunk import ChunkPolicy
-from tfs_cli.vocabulary import ABLATIONS, BASELINES, OURS
+from tfs_cli.vocabulary import ABLATIONS, BASELINES, OURS, PRIVILEGED
 
 
 @dataclass(frozen=True)
@@ -25,7 +25,7 @@ class Method:
 
 
 METHODS: dict[str, Method] = {}
-FOLDERS = {OURS: OURS, **dict.fromkeys(ABLATIONS, OURS), **{name: name for name in BASELINES}}   # method → folder
+FOLDERS = {OURS: OURS, **dict.fromkeys(ABLATIONS, OURS), **{name: name for name in (*BASELINES, PRIVILEGED)}}   # → folder
 
 
 def register(method: Method) -> None:

@@ -62,3 +62,41 @@ def cache_vision_features(store_path: Path, encoder: VisionEncoder, name: str, b
             group.move(temporary, name)
     finally:
         encoder.train(was_training)
+
+
+POSES_KEY = "features/privileged/object_poses"
+POSE_OBJECTS = 3                 # slots: the most task objects a setting has (Adjustment: rack, tube, fixture)
+
+
+def _episode_file(store_path: Path, source: str, seed: int) -> Path:
+    """The episode file of `seed` in dataset folder `source` (as convert was given it: from the working folder,
+    else beside the store's folder)."""
+    name = Path("episodes") / f"episode_{seed:06d}.h5"
+    for folder in (Path(source), store_path.parent.parent / source, store_path.parent / Path(source).name):
+        if (folder / name).exists():
+            return folder / name
+    raise TfsError(f"{source}/{name} (an episode of {store_path}) is not there: the privileged poses are read from "
+                   "the datasets the store was converted from; run from the folder convert ran in")
+
+
+def cache_object_poses(store_path: Path) -> None:
+    """Write every frame's task-object poses (privileged/object_poses of its episode file: position m, quaternion
+    wxyz per object, `POSE_OBJECTS` slots, unused ones zero) as POSES_KEY (N, 7·POSE_OBJECTS) float32, filled under a
+    temporary name and renamed when complete. Only the privileged reference row reads them."""
+    import json
+
+    with _open(store_path, "a") as f:
+        sources, episodes = json.loads(f.attrs["sources"]), f["episodes"]
+        poses = np.zeros((f["frames/obs/state"].shape[0], 7 * POSE_OBJECTS), np.float32)
+        for start, length, seed, source in zip(episodes["start"][:], episodes["length"][:], episodes["seed"][:],
+                                               episodes["source"][:], strict=True):
+            with h5py.File(_episode_file(store_path, sources[source], int(seed)), "r") as episode:
+                objects = episode["privileged/object_poses"][:]
+            poses[start: start + length, : 7 * objects.shape[1]] = objects.reshape(len(objects), -1)[:length]
+        group, name = f.require_group(str(Path(POSES_KEY).parent)), Path(POSES_KEY).name
+        if f"{name}.tmp" in group:
+            del group[f"{name}.tmp"]
+        group.create_dataset(f"{name}.tmp", data=poses, chunks=(min(len(poses), 4096), poses.shape[1]), compression="lzf")
+        if name in group:
+            del group[name]
+        group.move(f"{name}.tmp", name)

@@ -23,6 +23,7 @@ from tfs_cli.train.blocks import read_rows
 from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
+from tfs_cli.vocabulary import PRIVILEGED
 from tfs_cli.workspace import CONFIG, MODEL, WM
 
 
@@ -55,7 +56,12 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
                 with atomic_path(out / WM / name) as tmp:
                     shutil.copyfile(wm_folder / name, tmp)
     vision = preset["policy"]["vision"]
-    if vision["name"] == "dinov2_small":
+    if method == PRIVILEGED:
+        from tfs_cli.train.features import POSES_KEY, cache_object_poses, has_features
+
+        rank_zero_first(lambda: has_features(store_path, POSES_KEY.removeprefix("features/"))
+                        or cache_object_poses(store_path))
+    elif vision["name"] == "dinov2_small":
         from tfs_cli.nets.vision import make_vision_encoder
         from tfs_cli.train.features import cache_vision_features, has_features
 
