@@ -190,6 +190,20 @@ def test_a_shorter_rerun_for_a_video_reproduces_the_record(tmp_path):
     assert alone.batch == (0, 1) and alone.timeline["speed_mm_s"] != again["timeline"]["speed_mm_s"]   # a batch of 1 differs
 
 
+def test_row_wise_inference_makes_a_row_independent_of_its_batch(sim_cfg):
+    """A policy whose actions shift with the batch size acts in a batch of three, row by row, as alone."""
+    from tfs_cli.bench.rowwise import RowWise
+
+    spec = short("wiping", 1.0)
+    trials = [(0, BASE), (1, BASE + 1), (2, BASE + 2)]
+    batch = outcomes(RowWise(BatchSensitivePolicy()), spec, sim_cfg, trials, timeline_hz=5)
+    plain = outcomes(BatchSensitivePolicy(), spec, sim_cfg, trials, timeline_hz=5)
+    for k, seed in trials:
+        alone = outcomes(BatchSensitivePolicy(), spec, sim_cfg, [(k, seed)], timeline_hz=5)[k]
+        assert batch[k].timeline == alone.timeline and batch[k].score == alone.score
+    assert plain[0].timeline != batch[0].timeline
+
+
 def test_the_timeline_and_failure_class_follow_the_physics(sim_cfg):
     """The expert touches the vase, then wipes it to 100%: its timeline shows no contact at the start,
     contact while wiping and a progress that only rises; holding still never reaches the perturbation's

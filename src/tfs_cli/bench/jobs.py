@@ -89,6 +89,10 @@ def _policy(ctx: Context, job: Job):
         else:
             loader = ctx.loader or load_method
             _worker["policy"] = loader(job.method, Workspace(runs=ctx.runs).policy_run(*key), ctx.device, ctx.frame_hz)
+        if ctx.preset["bench"]["row_wise"] and job.method not in (EXPERT, *REFERENCES, *ctx.policies):
+            from tfs_cli.bench.rowwise import RowWise
+
+            _worker["policy"] = RowWise(_worker["policy"])
         _worker["key"] = key
         if "torch" in sys.modules:
             sys.modules["torch"].set_num_threads(ctx.threads)

@@ -104,6 +104,7 @@ bench:                     # `tfs bench` (bench/); docs/benchmark.md
   seed_base: 100000        # trial k of every setting runs seed seed_base + k (collect's seeds start at 0)
   batch: 10                # trials of one setting stepped in lockstep per job (policy calls shared)
   device: cpu              # torch device the policies run on (cpu, cuda, mps)
+  row_wise: false          # call a learned policy one row at a time (batch-invariant, a call per row; bench/rowwise.py)
   timeline_hz: 5           # Hz, samples of each trial's timeline in its record (a divisor of frame_hz)
   stall_s: 5.0             # s, the final window the failure classes read: no progress in it is a stall
 baselines:                 # the five baselines (docs/methods.md); their encoders and heads use policy.* sizes
