@@ -283,3 +283,40 @@ def test_cache_vision_features_needs_rgb(tmp_path):
         cache_vision_features(tmp_path / "store.h5", make_vision_encoder({"name": "small_cnn", "dim": 8}), "cnn")
     with pytest.raises(TfsError, match="rebuild"):
         has_features(tmp_path / "absent.h5", "vision/cnn")
+
+
+def test_the_in_domain_encoder_learns_and_policies_read_it_frozen(demos, tmp_path):
+    """`tfs train vision` lowers its reconstruction error on held-out frames; a policy with
+    policy.vision.name=spatial_ae trains on the cached features of exactly that encoder, keeps its copy,
+    and at run time computes from the image the features it trained on."""
+    import json
+    import shutil
+
+    from tests.helpers import policy_preset
+    from tfs_cli.methods.load import load_policy
+    from tfs_cli.train.policy import train_policy
+    from tfs_cli.train.vision import encoder_key, train_vision
+
+    store = tmp_path / "store.h5"
+    shutil.copy(demos[0], store)                     # the session's store stays as it is
+    cfg = policy_preset()
+    final = train_vision(store, cfg, tmp_path / "vision")
+    metrics = [json.loads(line) for line in (tmp_path / "vision/metrics.jsonl").read_text().splitlines()]
+    assert final["mse"] < 0.8 * metrics[0]["val_mse"]
+    weights = tmp_path / "vision/encoder.safetensors"
+    cfg["policy"]["vision"]["name"] = "spatial_ae"
+    cfg["train_policy"].update(steps=10, batch=8, val_every=10)
+    train_policy(store, cfg, "dp", tmp_path / "dp", tasks=["swiping"], vision_weights=str(weights))
+    key = encoder_key(weights)
+    with h5py.File(store, "r") as f:
+        cached, frame = f[key][7], f["frames/obs/rgb"][7]
+    policy = load_policy(tmp_path / "dp")
+    assert policy.vision.frozen and not any(p.requires_grad for p in policy.vision.parameters())
+    assert (tmp_path / "dp/vision/encoder.safetensors").read_bytes() == weights.read_bytes()
+    with torch.no_grad():
+        live = policy.vision(torch.from_numpy(frame[None])).numpy()[0]
+    np.testing.assert_allclose(live, cached, atol=1e-5)
+    assert policy.model.vision is None and policy.model.spec.rgb == 0        # no CNN in the trained network
+    missing = tmp_path / "nothing.safetensors"
+    with pytest.raises(TfsError, match="tfs train vision"):
+        make_vision_encoder({"name": "spatial_ae", "keypoints": 32}, missing)

@@ -26,6 +26,8 @@ METRICS = "metrics.jsonl"              # one line per logged step
 EVAL = "eval.json"                     # `tfs eval wm --json`, as the pipeline writes it
 LATENTS = "latents.h5"                 # a world model's latents of every store frame, the policies' inputs
 WM = "wm"                              # a policy run's copy of the world model it reads
+VISION = "vision"                      # a policy run's copy of the frozen in-domain camera encoder it reads
+ENCODER = "encoder.safetensors"        # `tfs train vision`'s encoder weights
 STORE = "store.h5"                     # a training store built from dataset folders
 # a results folder (docs/interfaces.md#benchmark-records)
 TRIALS, PLAN, VIDEOS, LATEST = "trials.jsonl", "bench.json", "videos", "latest"
@@ -57,6 +59,10 @@ class Workspace:
         """runs/wm/default (wrench) or runs/wm/<condition>; another training seed s adds `-seed<s>`."""
         name = "default" if condition == WRENCH else condition
         return self.runs / "wm" / (f"{name}-seed{seed}" if seed else name)
+
+    def vision_run(self) -> Path:
+        """`tfs train vision`'s default run folder: runs/vision/default."""
+        return self.runs / VISION / "default"
 
     def policy_run(self, method: str, setting: str) -> Path:
         return self.runs / "policy" / method / setting

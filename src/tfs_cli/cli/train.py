@@ -197,3 +197,37 @@ def _fit_reference(method: str, store: Path, out: Path, tasks: list[str] | None)
     episodes = meta["episodes"]["train"]
     Console().print(f"wrote {out}: {method} of {episodes} training episode(s), {meta['frames']} frames, of "
                     f"{', '.join(tasks or ['every task'])}")
+
+
+@train_app.command("vision", help="Train the frozen in-domain camera encoder (a spatial autoencoder on the store's "
+                   "frames) that policies read with policy.vision.name=spatial_ae.")
+def train_vision(
+    data: TrainingData = None,
+    out: Annotated[Path, typer.Option("--out", help="Run folder.")] = WORKSPACE.vision_run(),
+    resume: Resume = False,
+    device: Device = "auto",
+    preset: Preset = "cpu",
+    overrides: Overrides = None,
+) -> None:
+    from tfs_cli.train.vision import train_vision as run_training
+
+    cfg = load_preset(preset, overrides or [])
+    if (out / MODEL).exists() and not resume:
+        raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
+    store = _store(data, out)
+    steps = cfg["train_vision"]["steps"]
+    columns = (TextColumn("[bold]vision"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("loss {task.fields[loss]:.4f} · val mse {task.fields[val]}"), TimeElapsedColumn(),
+               TextColumn("ETA"), TimeRemainingColumn())
+    with Progress(*columns) as bar:
+        progress = bar.add_task("", total=steps, loss=0.0, val="–")
+
+        def on_step(step: int, parts: dict) -> None:
+            fields = {"loss": parts["loss"]}
+            if "val_mse" in parts:
+                fields["val"] = f"{parts['val_mse']:.4f}"
+            bar.update(progress, completed=step, **fields)
+
+        final = run_training(store, cfg, out, resume, device, on_step)
+    Console().print(f"wrote {out}: validation reconstruction mse {final['mse']:.4f}; train policies on it with "
+                    f"--set policy.vision.name=spatial_ae (--vision-weights {out}/encoder.safetensors)")

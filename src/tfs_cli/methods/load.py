@@ -9,7 +9,7 @@ from tfs_cli.errors import TfsError
 from tfs_cli.methods.registry import get_method
 from tfs_cli.runtime.chunk import ChunkRuntime
 from tfs_cli.vocabulary import REFERENCES
-from tfs_cli.workspace import CONFIG, MODEL, WM
+from tfs_cli.workspace import CONFIG, ENCODER, MODEL, VISION, WM
 
 
 def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = None):
@@ -34,7 +34,9 @@ def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = 
     if meta.get("vision_key", "").startswith("features/vision/"):      # a frozen camera encoder (not privileged poses)
         from tfs_cli.nets.vision import make_vision_encoder
 
-        vision = make_vision_encoder(preset["policy"]["vision"], vision_weights or meta.get("vision_weights")).to(device)
+        copied = folder / VISION / ENCODER                 # the frozen in-domain encoder the run trained on
+        weights = vision_weights or (copied if copied.exists() else meta.get("vision_weights"))
+        vision = make_vision_encoder(preset["policy"]["vision"], weights).to(device)
     runtime = method.runtime if method.runtime is not None else ChunkRuntime
     policy = runtime(model, preset["policy"]["execute"], wm, vision, device)
     policy.name = config["model"]

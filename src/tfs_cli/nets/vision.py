@@ -25,7 +25,7 @@ from torch.nn import functional as F
 
 from tfs_cli.errors import TfsError, first_line
 
-VISION_ENCODERS = ("small_cnn", "resnet18", "dinov2_small")
+VISION_ENCODERS = ("small_cnn", "resnet18", "dinov2_small", "spatial_ae")
 POOLS = ("spatial_softmax", "avg")
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
@@ -125,11 +125,9 @@ def pooling(pool: str, channels: int, keypoints: int) -> tuple[list[nn.Module], 
     raise ValueError(f"vision pool must be one of {POOLS}, not {pool!r}")
 
 
-def small_cnn(dim: int, pool: str = "spatial_softmax", keypoints: int = 32,
-              widths: tuple[int, ...] = SMALL_CNN_WIDTHS) -> nn.Sequential:
-    """(B, 3, H, W) → (B, dim): one stride-2 convolution per entry of `widths` (its output channels,
-    multiples of 8; 5x5 first, then 3x3) with GroupNorm (8 groups) and GELU, `pool` over the last map,
-    and a Linear."""
+def conv_stack(widths: tuple[int, ...]) -> list[nn.Module]:
+    """One stride-2 convolution per entry of `widths` (its output channels, multiples of 8; 5x5 first,
+    then 3x3), each with GroupNorm (8 groups) and GELU."""
     if not widths or any(w <= 0 or w % 8 for w in widths):
         raise ValueError(f"policy.vision.widths must be multiples of 8 (GroupNorm's 8 groups), not {list(widths)}")
     layers, width = [], 3
@@ -137,8 +135,20 @@ def small_cnn(dim: int, pool: str = "spatial_softmax", keypoints: int = 32,
         layers += [nn.Conv2d(width, out, 5 if i == 0 else 3, stride=2, padding=2 if i == 0 else 1),
                    nn.GroupNorm(8, out), nn.GELU()]
         width = out
-    pooled, pooled_width = pooling(pool, width, keypoints)
-    return nn.Sequential(*layers, *pooled, nn.Linear(pooled_width, dim))
+    return layers
+
+
+def small_cnn(dim: int, pool: str = "spatial_softmax", keypoints: int = 32,
+              widths: tuple[int, ...] = SMALL_CNN_WIDTHS) -> nn.Sequential:
+    """(B, 3, H, W) → (B, dim): `conv_stack(widths)`, `pool` over the last map, and a Linear."""
+    pooled, pooled_width = pooling(pool, widths[-1] if widths else 3, keypoints)
+    return nn.Sequential(*conv_stack(widths), *pooled, nn.Linear(pooled_width, dim))
+
+
+def keypoint_cnn(keypoints: int, widths: tuple[int, ...]) -> nn.Sequential:
+    """(B, 3, H, W) → (B, 2·keypoints): `conv_stack(widths)` and spatial softmax — the image positions of
+    `keypoints` learned feature maps (the encoder of a deep spatial autoencoder, Finn et al. 2016)."""
+    return nn.Sequential(*conv_stack(widths), SpatialSoftmax(widths[-1], keypoints))
 
 
 def replace_submodules(root: nn.Module, match: Callable[[nn.Module], bool],
@@ -267,6 +277,11 @@ def make_vision_encoder(cfg: dict, weights: str | Path | None = None) -> VisionE
     if name == "resnet18":
         net, width = resnet18(pool, keypoints)
         return VisionEncoder(name, net, width, crop=crop)
+    if name == "spatial_ae":
+        encoder = VisionEncoder(name, keypoint_cnn(keypoints, tuple(cfg.get("widths", SMALL_CNN_WIDTHS))), 2 * keypoints)
+        if weights is not None:                   # a trained one (`tfs train vision`), frozen
+            load_frozen_weights(encoder, Path(weights))
+        return encoder
     if name == "dinov2_small":
         path = dinov2_weights_path(weights)
         net = dinov2_small(device="meta")
@@ -274,3 +289,19 @@ def make_vision_encoder(cfg: dict, weights: str | Path | None = None) -> VisionE
         return VisionEncoder(name, net, DINOV2_SMALL["hidden_size"], image_size=cfg.get("image_size", 224),
                              frozen=True)
     raise ValueError(f"vision encoder must be one of {VISION_ENCODERS}, not {name!r}")
+
+
+def load_frozen_weights(encoder: VisionEncoder, path: Path) -> None:
+    """Fill `encoder` from a `tfs train vision` weights file and freeze it; a missing or mismatched file is
+    one error line."""
+    if not path.is_file():
+        raise TfsError(f"{path} does not exist: train the in-domain encoder with `tfs train vision --data STORE "
+                       f"--out {path.parent}`, or pass --vision-weights FILE")
+    try:
+        encoder.net.load_state_dict(load_file(str(path)))
+    except (SafetensorError, RuntimeError, OSError) as exc:
+        raise TfsError(f"{path} is not a weights file of this encoder ({first_line(exc)}): train it again with "
+                       "`tfs train vision` and the same policy.vision sizes") from None
+    encoder.frozen = True
+    encoder.requires_grad_(False)
+    encoder.eval()

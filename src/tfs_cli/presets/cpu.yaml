@@ -65,7 +65,8 @@ train_wm:
   seed: 0
 policy:                    # the policies (methods/tacforesight and the baselines); the paper's sizes in paper.yaml
   vision:
-    name: small_cnn        # small_cnn (trained), resnet18 (trained, GroupNorm) or dinov2_small (frozen, cached)
+    name: small_cnn        # small_cnn (trained), resnet18 (trained, GroupNorm), dinov2_small (frozen, cached) or
+                           # spatial_ae (the in-domain keypoint encoder of `tfs train vision`, frozen, cached)
     dim: 64                # feature width of small_cnn
     widths: [16, 32, 64, 128]  # small_cnn's channels per stride-2 level (multiples of 8); 8-16-32-64 is 20% cheaper
                            # per step but lowered both cells of its paired check (docs/performance.md)
@@ -98,6 +99,18 @@ train_policy:
   val_every: 500
   val_batches: 4
   memory_gb: 8.0           # GiB the training samples may hold; above it they are read in blocks of episodes
+  seed: 0
+train_vision:              # `tfs train vision` (train/vision.py): the frozen in-domain camera encoder (spatial_ae)
+  steps: 3000
+  batch: 64
+  lr: 0.001
+  warmup: 100
+  weight_decay: 0.0
+  clip: 1.0
+  val_every: 500
+  frames: 40000            # training frames, spread evenly over the training episodes (1.1 GB at 96 x 96)
+  val_frames: 2000         # validation frames of the held-out episodes
+  decoder_side: 24         # px, side of the reconstructed image
   seed: 0
 bench:                     # `tfs bench` (bench/); docs/benchmark.md
   trials: 20               # trials per method and task setting (the paper's 20)

@@ -46,6 +46,14 @@ train_policy:
   ema: 0.9
   val_every: 100
   val_batches: 2
+train_vision:
+  steps: 60
+  batch: 16
+  warmup: 5
+  val_every: 30
+  frames: 400
+  val_frames: 64
+  decoder_side: 12
 bench:
   trials: 2
   batch: 2

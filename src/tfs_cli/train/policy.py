@@ -24,7 +24,7 @@ from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, rank_zero_
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
 from tfs_cli.vocabulary import PRIVILEGED
-from tfs_cli.workspace import CONFIG, MODEL, WM
+from tfs_cli.workspace import CONFIG, ENCODER, MODEL, VISION, WM, Workspace
 
 
 def training_tasks(setting: str) -> list[str]:
@@ -61,6 +61,19 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
 
         rank_zero_first(lambda: has_features(store_path, POSES_KEY.removeprefix("features/"))
                         or cache_object_poses(store_path))
+    elif vision["name"] == "spatial_ae":
+        from tfs_cli.nets.vision import make_vision_encoder
+        from tfs_cli.train.features import has_features
+        from tfs_cli.train.vision import cache_encoder_features, encoder_key
+
+        weights = Path(vision_weights) if vision_weights else Workspace().vision_run() / ENCODER
+        encoder, key = make_vision_encoder(vision, weights), encoder_key(weights)
+        rank_zero_first(lambda: has_features(store_path, key.removeprefix("features/"))
+                        or cache_encoder_features(store_path, encoder, key))
+        meta.update(vision_key=key, vision_dim=encoder.out_dim, vision_weights=str(weights))
+        if rank_and_world()[0] == 0:             # the run keeps its copy: it stays self-contained
+            with atomic_path(out / VISION / ENCODER) as tmp:
+                shutil.copyfile(weights, tmp)
     elif vision["name"] == "dinov2_small":
         from tfs_cli.nets.vision import make_vision_encoder
         from tfs_cli.train.features import cache_vision_features, has_features
