@@ -23,6 +23,7 @@ from tfs_cli.vocabulary import STREAMED_CONDITIONS
 
 STATE_DIM = 17
 DINOV2_DIM = 384
+FROZEN_VISION = ("dinov2_small", "spatial_ae")      # encoders whose features policies read from the store
 
 
 def fake_stats() -> dict[str, list[float]]:
@@ -38,9 +39,15 @@ def fake_meta(preset: dict, method: str) -> dict:
     if get_method(method).wm_condition:
         meta.update(latents="features/wm/synthetic", latent_dim=preset["wm"]["dim"],
                     wm_horizon=preset["wm"]["horizon"])
-    if preset["policy"]["vision"]["name"] == "dinov2_small":
-        meta.update(vision_key="features/vision/dinov2_small", vision_dim=DINOV2_DIM)
+    vision = preset["policy"]["vision"]
+    if vision["name"] in FROZEN_VISION:
+        meta.update(vision_key=f"features/vision/{vision['name']}", vision_dim=frozen_width(vision))
     return meta
+
+
+def frozen_width(vision: dict) -> int:
+    """The width of a frozen encoder's cached features: DINOv2's [CLS], or the in-domain encoder's keypoints."""
+    return DINOV2_DIM if vision["name"] == "dinov2_small" else 2 * vision["keypoints"]
 
 
 def _normal(rng: np.random.Generator, shape: tuple, std: float = 1.0) -> torch.Tensor:
@@ -58,7 +65,7 @@ def policy_batch(spec: InputSpec, preset: dict, size: int, rng: np.random.Genera
     if spec.rgb:
         batch["rgb"] = torch.from_numpy(rng.integers(0, 255, (size, spec.rgb, side, side, 3), dtype=np.uint8))
     if spec.vision:
-        batch["vision"] = _normal(rng, (size, spec.vision_frames, DINOV2_DIM))
+        batch["vision"] = _normal(rng, (size, spec.vision_frames, frozen_width(preset["policy"]["vision"])))
     return batch
 
 
