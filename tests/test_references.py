@@ -127,8 +127,9 @@ def test_zero_runs_without_a_run_folder_and_renders_nothing(tmp_path, monkeypatc
     monkeypatch.setattr(rollout, "CameraPool", no_camera)
     spec = load_task_spec("swiping")
     spec["horizon_s"] = 0.5
-    ctx = Context(specs={"swiping": spec}, sim_cfg=load_preset("test")["sim"], runs=tmp_path / "none",
-                  out=tmp_path, device="cpu", videos="none", checkpoints={"zero/swiping": None})
+    preset = load_preset("test")
+    ctx = Context(specs={"swiping": spec}, sim_cfg=preset["sim"], runs=tmp_path / "none", out=tmp_path, device="cpu",
+                  videos="none", checkpoints={"zero/swiping": None}, preset=preset)
     records = []
     run_job(ctx, Job("zero", "swiping", ((0, BASE), (1, BASE + 1))), lambda record, _: records.append(record))
     assert [r["failure"] for r in records] == ["timeout", "timeout"] and records[0]["checkpoint"] is None

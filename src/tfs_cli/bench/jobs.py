@@ -41,7 +41,7 @@ class Context:
     threads: int = 1                  # math threads per worker: fixed, so results do not depend on --workers
     loader: Callable | None = None
     policies: dict[str, UserPolicy] = field(default_factory=dict)
-    preset: dict = field(default_factory=dict)
+    preset: dict = field(default_factory=dict)      # the bench's preset (its `bench` section is read)
 
     @classmethod
     def of(cls, plan: BenchPlan) -> Context:
