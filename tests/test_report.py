@@ -363,6 +363,11 @@ def test_the_failure_and_progress_figures_come_from_the_records_alone(capsys, tm
     assert code == 0, err
     for stem in ("failure_modes", "progress"):
         assert (figures / f"{stem}.png").read_bytes()[:4] == b"\x89PNG"
+    code, out, _ = run(capsys, "report", str(folder), "--failures")
+    table = markdown_table(out, "How the trials ended")
+    assert table[0] == ["Method · setting", "success", "stalled", "trials"]
+    assert ["DP · Wiping", "0", "100", "3"] in table and ["Expert (scripted ceiling) · Wiping", "100", "0", "3"] in [
+        [c.strip("*") for c in row] for row in table]
     trials = [as_trial(r) for r in records]
     assert failure_counts(trials)["dp", "wiping"] == {"stalled": 3}
     times, mean = mean_progress([t for t in trials if t.method == "expert"], 10.0)

@@ -65,6 +65,8 @@ def report(
                                                      "folder archived).")] = None,
     metric: Annotated[str, typer.Option("--metric",
                                         help="score (completion score) or success (success rate).")] = "score",
+    failures: Annotated[bool, typer.Option("--failures", help="Add how the trials ended: the % of each method's "
+                                           "trials per failure class, per setting.")] = False,
 ) -> None:
     """Tables I–III, inference rates and (--paired) significance tests, with 95% intervals."""
     from tfs_cli import vocabulary
@@ -101,6 +103,7 @@ def report(
     if methods & set(vocabulary.ABLATIONS):
         table3 = t.table_three(trials, metric, with_paper)
         tables += [table3] + ([t.table_paired(trials, table3, metric)] if paired else [])
+    tables += [t.table_failures(trials)] if failures and trials else []
     rates = t.table_rates(trials, with_paper)
     tables += [rates] if rates else []
 

@@ -368,3 +368,26 @@ def unknown_names(trials: list[Trial]) -> list[str]:
     """Warnings for records whose setting no table knows (a user policy's method is a Table I row)."""
     settings = sorted({t.setting for t in trials} - set(SETTINGS))
     return [f"settings no table shows: {', '.join(settings)}"] if settings else []
+
+
+def table_failures(trials: list[Trial]) -> Table:
+    """How the trials ended: per method and setting (table order), the % of its trials in each failure class
+    present (tfs_cli.bench.timeline; `tfs report --failures`)."""
+    from tfs_cli.bench.timeline import FAILURE_CLASSES
+
+    grouped = group_trials(trials)
+    present = [c for c in FAILURE_CLASSES if any(t.failure_class == c for t in trials)]
+    columns = [Column(c, c.replace("_", " "), digits=0, better="") for c in present] + [
+        Column("n", "trials", unit="", scale=1.0, digits=0, better="")]
+    order = {name: i for i, name in enumerate(SETTINGS)}
+    rows = []
+    for (method, setting), ts in sorted(grouped.items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], 99))):
+        cells = {c: TableCell(sum(t.failure_class == c for t in ts) / len(ts), n=len(ts)) for c in present}
+        cells["n"] = TableCell(float(len(ts)))
+        rows.append(Row(f"{method}/{setting}", f"{TITLES.get(method, method)} · {SETTINGS.get(setting, setting)}",
+                        cells))
+    table = Table("failures", "How the trials ended (% of trials per failure class)", columns, rows,
+                  row_header="Method · setting")
+    table.notes.append("Classes: docs/benchmark.md#failure-classes. Records without a timeline are classed as far "
+                       "as their fields allow (timeout: not classed further).")
+    return table
