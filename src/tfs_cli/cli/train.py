@@ -22,6 +22,30 @@ train_app = typer.Typer(no_args_is_help=True, help="Train models: the tactile wo
 WORKSPACE = Workspace()
 
 
+class LossBar:
+    """A training progress bar (loss, the last validation figure `key` as `label`, rate and ETA); entering it
+    gives the trainer's `on_step(step, parts)`."""
+
+    def __init__(self, title: str, steps: int, label: str, key: str):
+        self.steps, self.key = steps, key
+        self.bar = Progress(TextColumn(f"[bold]{title}"), BarColumn(), MofNCompleteColumn(),
+                            TextColumn(f"loss {{task.fields[loss]:.4f}} · val {label} {{task.fields[val]}}"),
+                            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
+
+    def __enter__(self):
+        self.bar.__enter__()
+        task = self.bar.add_task("", total=self.steps, loss=0.0, val="–")
+
+        def on_step(step: int, parts: dict) -> None:
+            fields = {"loss": parts["loss"]} | ({"val": f"{parts[self.key]:.4f}"} if self.key in parts else {})
+            self.bar.update(task, completed=step, **fields)
+
+        return on_step
+
+    def __exit__(self, *exc) -> None:
+        self.bar.__exit__(*exc)
+
+
 def _default_store() -> Path:
     """data/store.h5 over every dataset folder under data/ (the working-folder convention),
     rebuilt when the set of datasets changed."""
@@ -171,19 +195,7 @@ def train_policy(
     device = _init_distributed(device)
     store = _store(data, out)
     wm_folder = wm or (WORKSPACE.wm_run(spec.wm_condition) if spec.wm_condition else None)
-    steps = cfg["train_policy"]["steps"]
-    columns = (TextColumn(f"[bold]{method}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("loss {task.fields[loss]:.4f} · val action error {task.fields[val]}"), TimeElapsedColumn(),
-               TextColumn("ETA"), TimeRemainingColumn())
-    with Progress(*columns) as bar:
-        progress = bar.add_task("", total=steps, loss=0.0, val="–")
-
-        def on_step(step: int, parts: dict) -> None:
-            fields = {"loss": parts["loss"]}
-            if "val_action_error" in parts:
-                fields["val"] = f"{parts['val_action_error']:.4f}"
-            bar.update(progress, completed=step, **fields)
-
+    with LossBar(method, cfg["train_policy"]["steps"], "action error", "val_action_error") as on_step:
         final, _ = run_training(store, cfg, method, out, training_tasks(task) if task else None, wm_folder, resume,
                                 on_step, device, vision_weights)
     Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
@@ -215,19 +227,7 @@ def train_vision(
     if (out / MODEL).exists() and not resume:
         raise TfsError(f"{out} already holds a run: add --resume to continue it, or choose another --out")
     store = _store(data, out)
-    steps = cfg["train_vision"]["steps"]
-    columns = (TextColumn("[bold]vision"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("loss {task.fields[loss]:.4f} · val mse {task.fields[val]}"), TimeElapsedColumn(),
-               TextColumn("ETA"), TimeRemainingColumn())
-    with Progress(*columns) as bar:
-        progress = bar.add_task("", total=steps, loss=0.0, val="–")
-
-        def on_step(step: int, parts: dict) -> None:
-            fields = {"loss": parts["loss"]}
-            if "val_mse" in parts:
-                fields["val"] = f"{parts['val_mse']:.4f}"
-            bar.update(progress, completed=step, **fields)
-
+    with LossBar("vision", cfg["train_vision"]["steps"], "mse", "val_mse") as on_step:
         final = run_training(store, cfg, out, resume, device, on_step)
     Console().print(f"wrote {out}: validation reconstruction mse {final['mse']:.4f}; train policies on it with "
                     f"--set policy.vision.name=spatial_ae (--vision-weights {out}/encoder.safetensors)")
