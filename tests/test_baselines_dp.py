@@ -259,3 +259,15 @@ def test_the_privileged_row_reads_the_true_object_poses(demos, tmp_path, sim_cfg
     found = []
     run_trials(policy, spec, sim_cfg, [(0, 100000), (1, 100001)], found.append)
     assert len(found) == 2 and all(o.failure == "timeout" and o.frames == 15 for o in found)
+
+
+def test_resume_on_a_fresh_run_still_fits_the_data_dependent_buffers(demos, tmp_path):
+    """`--resume` with nothing to resume trains from the start, fitting what `fit_data` fits (here the
+    privileged row's pose statistics); it once skipped the fit and left them at 0 and 1."""
+    import shutil
+
+    store = tmp_path / "store.h5"
+    shutil.copy(demos[0], store)
+    cfg = policy_preset(train_policy={"steps": 4, "batch": 8, "val_every": 4})
+    _, model = train_policy(store, cfg, "privileged", tmp_path / "run", tasks=["swiping"], resume=True)
+    assert model.pose_std[:3].lt(0.5).all() and model.pose_mean[:3].abs().gt(1e-4).all()   # metres, fitted

@@ -132,7 +132,7 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     except KeyError as exc:
         store.close()
         raise TfsError(f"{store_path} lacks {exc.args[0]}: collect with RGB or rebuild the store") from None
-    if not resume:
+    if not (resume and Run(out).exists):       # a fresh run (`--resume` with nothing to resume included) fits them
         model.fit_data(train_windows)
     dev = pick_device(device)
     model.to(dev)
