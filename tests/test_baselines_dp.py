@@ -254,6 +254,7 @@ def test_the_privileged_row_reads_the_true_object_poses(demos, tmp_path, sim_cfg
         features = model.image_features(followed)[..., :3]
         assert torch.allclose(features, model.image_features(batch)[..., :3], atol=1e-5)   # relative to the TCP
     assert policy.privileged and not policy.needs_rgb
+    assert (model.spec.rgb, model.spec.tactile, model.spec.wrench) == (0, 1, cfg["wm"]["horizon"])   # feels as DP+T+F
     spec = load_task_spec("swiping")
     spec["horizon_s"] = 0.5
     found = []

@@ -20,7 +20,7 @@ PRIVILEGED = "privileged"
 UNRANKED = (EXPERT, *REFERENCES, PRIVILEGED)     # the rows under the rule, in this order
 NO_CHECKPOINT = (EXPERT, ZERO)           # run without a run folder
 TITLES = {OURS: "Ours", **ABLATIONS, **BASELINES, EXPERT: "Expert (scripted ceiling)", **REFERENCES,
-          PRIVILEGED: "DP on true object poses (privileged)"}
+          PRIVILEGED: "DP+T+F on true object poses (privileged)"}
 METHODS = tuple(TITLES)                  # every name `tfs bench --methods` accepts
 
 TABLE_I_METHODS = (*BASELINES, OURS)       # Table I's rows, top to bottom

@@ -1,28 +1,29 @@
-"""The privileged upper bound (a reference row, never a Table I method): Diffusion Policy whose camera is
-replaced by the task objects' true poses, read from the simulator. Beside DP's score it tells perception
-from control: a policy that knows where everything is and still stalls is limited by its action learning,
-not by what its camera shows.
+"""The privileged upper bound (a reference row, never a Table I method): DP+Tactile+Force whose camera is
+replaced by the task objects' true poses, read from the simulator. Beside DP+Tactile+Force's score it
+tells perception from control: a policy that knows where everything is, feels what DP+Tactile+Force
+feels, and still fails is limited by its action learning, not by what its camera shows.
 
 Its observation is the cached poses of the current frame (`tfs_cli.train.features.POSES_KEY`: per object
 slot a position in m and a quaternion wxyz, unused slots zero), each position taken relative to the TCP,
-standardised by statistics fitted on the training windows, and DP's proprio history."""
+standardised by statistics fitted on the training windows, then DP+Tactile+Force's proprio history,
+tactile field and wrench history."""
 
 from __future__ import annotations
 
 import numpy as np
 import torch
 
-from tfs_cli.methods.dp.model import DiffusionPolicy
+from tfs_cli.methods.dp_tf.model import TactileForceDP
 from tfs_cli.train.features import POSE_OBJECTS, POSES_KEY
 
 POSE_DIM = 7 * POSE_OBJECTS
 
 
-class PrivilegedDP(DiffusionPolicy):
-    """DP on (B, To, 7·objects) true object poses instead of images (`batch["vision"]`)."""
+class PrivilegedDP(TactileForceDP):
+    """DP+Tactile+Force on (B, To, 7·objects) true object poses instead of images (`batch["vision"]`)."""
 
-    def __init__(self, cfg: dict, dp: dict, stats: dict):
-        super().__init__(cfg, dp, stats, vision_key=POSES_KEY, vision_dim=POSE_DIM)
+    def __init__(self, cfg: dict, dp: dict, stats: dict, wrench_frames: int):
+        super().__init__(cfg, dp, stats, wrench_frames, vision_key=POSES_KEY, vision_dim=POSE_DIM)
         self.register_buffer("pose_mean", torch.zeros(POSE_DIM))
         self.register_buffer("pose_std", torch.ones(POSE_DIM))
 
