@@ -272,3 +272,16 @@ def test_resume_on_a_fresh_run_still_fits_the_data_dependent_buffers(demos, tmp_
     cfg = policy_preset(train_policy={"steps": 4, "batch": 8, "val_every": 4})
     _, model = train_policy(store, cfg, "privileged", tmp_path / "run", tasks=["swiping"], resume=True)
     assert model.pose_std[:3].lt(0.5).all() and model.pose_mean[:3].abs().gt(1e-4).all()   # metres, fitted
+
+
+def test_the_privileged_poses_say_where_wiping_s_strip_is(sim_cfg):
+    """Wiping's goal is no body: its privileged poses add the marked strip's middle, `path.offset` along the
+    vase's axis, so two vases at one place with their strips apart differ there; other tasks' are their objects'."""
+    from tests.helpers import start_episode
+
+    task, _, _ = start_episode(sim_cfg, "wiping", 3)
+    poses = task.privileged_poses()
+    assert poses.shape == (3, 7) and np.allclose(poses[:2], task.object_poses())
+    np.testing.assert_allclose(poses[2, :3], poses[0, :3] + [task.params["path"]["offset"], 0, 0], atol=1e-9)
+    swiping, _, _ = start_episode(sim_cfg, "swiping", 3)
+    np.testing.assert_array_equal(swiping.privileged_poses(), swiping.object_poses())

@@ -64,7 +64,7 @@ def cache_vision_features(store_path: Path, encoder: VisionEncoder, name: str, b
         encoder.train(was_training)
 
 
-POSES_KEY = "features/privileged/object_poses"
+POSES_KEY = "features/privileged/poses"
 POSE_OBJECTS = 3                 # slots: the most task objects a setting has (Adjustment: rack, tube, fixture)
 
 
@@ -80,10 +80,13 @@ def _episode_file(store_path: Path, source: str, seed: int) -> Path:
 
 
 def cache_object_poses(store_path: Path) -> None:
-    """Write every frame's task-object poses (privileged/object_poses of its episode file: position m, quaternion
-    wxyz per object, `POSE_OBJECTS` slots, unused ones zero) as POSES_KEY (N, 7·POSE_OBJECTS) float32, filled under a
-    temporary name and renamed when complete. Only the privileged reference row reads them."""
+    """Write every frame's privileged poses (`Task.privileged_from` of its episode file's privileged/object_poses
+    and task parameters: position m, quaternion wxyz per slot, `POSE_OBJECTS` slots, unused ones zero) as POSES_KEY
+    (N, 7·POSE_OBJECTS) float32, filled under a temporary name and renamed when complete. Only the privileged
+    reference row reads them."""
     import json
+
+    from tfs_cli.sim.registry import TASK_TYPES
 
     with _open(store_path, "a") as f:
         sources, episodes = json.loads(f.attrs["sources"]), f["episodes"]
@@ -91,7 +94,9 @@ def cache_object_poses(store_path: Path) -> None:
         for start, length, seed, source in zip(episodes["start"][:], episodes["length"][:], episodes["seed"][:],
                                                episodes["source"][:], strict=True):
             with h5py.File(_episode_file(store_path, sources[source], int(seed)), "r") as episode:
-                objects = episode["privileged/object_poses"][:]
+                task = TASK_TYPES[str(episode.attrs["task_type"])][0]
+                objects = task.privileged_from(episode["privileged/object_poses"][:],
+                                               json.loads(episode.attrs["task_params"]))
             poses[start: start + length, : 7 * objects.shape[1]] = objects.reshape(len(objects), -1)[:length]
         group, name = f.require_group(str(Path(POSES_KEY).parent)), Path(POSES_KEY).name
         if f"{name}.tmp" in group:

@@ -11,10 +11,10 @@ from tfs_cli.train.features import POSE_OBJECTS
 
 
 def object_pose_features(tasks) -> np.ndarray:
-    """(B, 7·POSE_OBJECTS) float32: the tasks' object poses in the store's layout (unused slots zero)."""
+    """(B, 7·POSE_OBJECTS) float32: the tasks' privileged poses in the store's layout (unused slots zero)."""
     rows = np.zeros((len(tasks), 7 * POSE_OBJECTS), np.float32)
     for b, task in enumerate(tasks):
-        poses = task.object_poses().reshape(-1)
+        poses = task.privileged_poses().reshape(-1)
         rows[b, : len(poses)] = poses
     return rows
 

@@ -93,6 +93,16 @@ class Task:
     def object_names(self) -> list[str]:
         return [self.cell.model.body(i).name for i in self._object_ids]
 
+    def privileged_poses(self) -> np.ndarray:
+        """(n, 7) what the privileged reference row reads: `privileged_from` of the object poses now."""
+        return type(self).privileged_from(self.object_poses()[None], self.params)[0]
+
+    @classmethod
+    def privileged_from(cls, poses: np.ndarray, params: dict) -> np.ndarray:
+        """(T, n, 7) object poses of an episode and its task parameters → the privileged row's poses: the
+        objects', and for a task whose goal is no body (Wiping's strip) the goal's pose after them."""
+        return poses
+
     def held_contact(self) -> bool:
         """Whether the held object (the second of `object_names`: the tool, card, tube, bulb or the wire's
         ferrule) touches anything but the robot and the rest of its own body tree (the table or a task object)."""

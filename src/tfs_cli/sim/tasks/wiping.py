@@ -82,6 +82,14 @@ class Wiping(Task):
         self.contact_force = 0.0
         self._band_since: float | None = None
 
+    @classmethod
+    def privileged_from(cls, poses: np.ndarray, params: dict) -> np.ndarray:
+        """The vase's and the tool's poses, then the marked strip's middle on the vase's axis: the vase's pose
+        moved `path.offset` along world x, which says where to wipe (the vase's pose alone does not)."""
+        strip = poses[:, :1].copy()
+        strip[..., 0] += params["path"]["offset"]
+        return np.concatenate([poses, strip], axis=1)
+
     # --- geometry of the path ----------------------------------------------------------------
     def vase_centre(self) -> np.ndarray:
         return self.cell.data.xpos[self.vase_body].copy()
