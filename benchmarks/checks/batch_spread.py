@@ -54,7 +54,7 @@ def main() -> None:
                          "successes": sum(r["success"] for r in records.values()),
                          "success_changed": len(moved), "score_changed": sum(d > 1e-9 for d in delta),
                          "mean_abs_score_change": sum(delta) / len(delta),
-                         "policy_s_per_trial": sum(r["wall_seconds"] for r in records.values()) / len(records)}
+                         "wall_s_per_trial": sum(r["wall_seconds"] for r in records.values()) / len(records)}
         print(f"{name:>20}: mean score {summary[name]['mean_score']:.3f}, successes {summary[name]['successes']}, "
               f"vs batch 10: {len(moved)} successes and {summary[name]['score_changed']} scores changed, "
               f"mean |Δscore| {summary[name]['mean_abs_score_change']:.3f}")
