@@ -208,9 +208,8 @@ def test_the_timeline_and_failure_class_follow_the_physics(sim_cfg):
     """The expert touches the vase, then wipes it to 100%: its timeline shows no contact at the start,
     contact while wiping and a progress that only rises; holding still never reaches the perturbation's
     trigger on Wiping-P and never touches the reader on Swiping."""
-    from tfs_cli.bench.timeline import failure_class
     from tfs_cli.methods.reference.runtime import ZeroPolicy
-    from tfs_cli.trials import make_record
+    from tfs_cli.trials import failure_class, make_record
 
     def trial(policy, setting):
         spec = load_task_spec(setting)
@@ -245,7 +244,7 @@ def test_the_timeline_and_failure_class_follow_the_physics(sim_cfg):
 ])
 def test_failure_classes_follow_their_rules(timeline, fields, expected):
     """The last 2 s (two samples at 1 Hz) decide between lost contact, a stall and running out of time."""
-    from tfs_cli.bench.timeline import failure_class
+    from tfs_cli.trials import failure_class
 
     perturbed = fields.pop("perturbed", False)
     record = {"success": False, "failure": "timeout", "perturbation_time": None, **fields}

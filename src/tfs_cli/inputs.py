@@ -31,6 +31,8 @@ import numpy as np
 from tfs_cli.errors import TfsError
 
 ACTION_DIM = 7              # the dataset's action: position delta (3), rotation vector (3), gripper width
+POSES_KEY = "features/privileged/poses"   # the privileged row's cached poses (tfs_cli.train.features)
+POSE_OBJECTS = 3            # their slots: the most a setting has (Adjustment: rack, tube, fixture; Wiping: vase, tool, strip)
 ACTION_FRAMES = ("step", "chunk")
 
 

@@ -177,3 +177,29 @@ def merge_plans(old: dict, new: dict, out: Path) -> dict:
                     "checkpoints": old["checkpoints"] | new["checkpoints"], "policies": policies | new["policies"],
                     "cost": new["cost"] | old["cost"]}
     return merged
+
+
+FAILURE_CLASSES = ("success", "error", "no_contact", "stalled_before_trigger", "lost_contact", "stalled", "slow",
+                   "timeout")     # docs/benchmark.md#failure-classes
+
+
+def failure_class(record: dict, stall_s: float, perturbed: bool) -> str:
+    """The class of one trial record (the rules' table: tfs_cli.bench.timeline, docs/benchmark.md#failure-classes);
+    `perturbed`: its setting has a perturbation."""
+    if record["success"]:
+        return "success"
+    if record.get("failure", "timeout") != "timeout":
+        return "error"
+    timeline = record.get("timeline")
+    if timeline and not any(timeline["contact"]):
+        return "no_contact"
+    if perturbed and record.get("perturbation_time") is None:
+        return "stalled_before_trigger"
+    if not timeline:
+        return "timeout"
+    window = max(1, int(round(stall_s * timeline["hz"])))
+    contact, progress = timeline["contact"][-window:], timeline["progress"]
+    if not any(contact):
+        return "lost_contact"
+    before = progress[-window - 1] if len(progress) > window else 0.0
+    return "slow" if progress[-1] > before + 1e-6 else "stalled"

@@ -16,10 +16,9 @@ from pathlib import Path
 
 from tfs_cli.bench.plan import BenchPlan, Job
 from tfs_cli.bench.records import Outcome, cost_of
-from tfs_cli.bench.timeline import failure_class
 from tfs_cli.bench.user import UserPolicy, make_user_policy
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.trials import make_record
+from tfs_cli.trials import failure_class, make_record
 from tfs_cli.vocabulary import EXPERT, REFERENCES
 from tfs_cli.workspace import VIDEOS, Workspace
 

@@ -6,7 +6,8 @@ robot (`Task.held_contact`) and the TCP speed (mm/s, over the last sample interv
 record as columns (`timeline`), a few kB per trial, so `tfs report` draws progress and failure figures
 without any checkpoint.
 
-`failure_class` names how a trial ended (docs/benchmark.md#failure-classes), first rule that holds:
+`tfs_cli.trials.failure_class` names how a trial ended from its record (docs/benchmark.md#failure-classes),
+the first rule that holds:
 
 | class | rule |
 |---|---|
@@ -25,9 +26,6 @@ A record without a timeline (written before it existed) is classed as far as its
 from __future__ import annotations
 
 import numpy as np
-
-FAILURE_CLASSES = ("success", "error", "no_contact", "stalled_before_trigger", "lost_contact", "stalled", "slow",
-                   "timeout")
 
 
 class Timeline:
@@ -60,25 +58,3 @@ class Timeline:
     def as_record(self) -> dict:
         return {"hz": self.hz, "every_frames": self.every, "progress": self.progress, "stage": self.stage,
                 "contact": self.contact, "speed_mm_s": self.speed}
-
-
-def failure_class(record: dict, stall_s: float, perturbed: bool) -> str:
-    """The class of one trial record (the table in this module's docstring); `perturbed`: its setting has a
-    perturbation."""
-    if record["success"]:
-        return "success"
-    if record.get("failure", "timeout") != "timeout":
-        return "error"
-    timeline = record.get("timeline")
-    if timeline and not any(timeline["contact"]):
-        return "no_contact"
-    if perturbed and record.get("perturbation_time") is None:
-        return "stalled_before_trigger"
-    if not timeline:
-        return "timeout"
-    window = max(1, int(round(stall_s * timeline["hz"])))
-    contact, progress = timeline["contact"][-window:], timeline["progress"]
-    if not any(contact):
-        return "lost_contact"
-    before = progress[-window - 1] if len(progress) > window else 0.0
-    return "slow" if progress[-1] > before + 1e-6 else "stalled"

@@ -2,7 +2,7 @@
 and setting as stacked bars, and the completion score over time of every method beside the expert's.
 
     failure_chart(trials, out_dir)   → failure_modes.png/.pdf: one panel per setting, a bar per method,
-                                       stacked fractions of its trials per class (tfs_cli.bench.timeline)
+                                       stacked fractions of its trials per class (tfs_cli.trials.failure_class)
     progress_chart(trials, out_dir)  → progress.png/.pdf: one panel per setting, the mean completion score
                                        over time of each method (a finished trial holds its final score to
                                        the horizon), the median perturbation time as a dotted line
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from tfs_cli.bench.timeline import FAILURE_CLASSES
 from tfs_cli.plots import plt, save_figures
 from tfs_cli.report.records import Trial
+from tfs_cli.trials import FAILURE_CLASSES
 from tfs_cli.vocabulary import SETTINGS, TITLES
 
 CLASS_COLOURS = {"success": "#31a354", "error": "#252525", "no_contact": "#bdbdbd", "stalled_before_trigger": "#e6550d",

@@ -11,9 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tfs_cli.bench.timeline import failure_class
 from tfs_cli.errors import TfsError
-from tfs_cli.trials import read_records
+from tfs_cli.trials import failure_class, read_records
 from tfs_cli.vocabulary import PERTURBED
 from tfs_cli.workspace import TRIALS
 
@@ -33,7 +32,7 @@ class Trial:
     episode_frames: int | None = None
     latency_ms: dict = field(default_factory=dict)
     replan_latency_ms: dict = field(default_factory=dict)
-    failure_class: str = ""                        # tfs_cli.bench.timeline.FAILURE_CLASSES
+    failure_class: str = ""                        # tfs_cli.trials.FAILURE_CLASSES
     timeline: dict | None = field(default=None, compare=False)
 
     @property

@@ -372,8 +372,8 @@ def unknown_names(trials: list[Trial]) -> list[str]:
 
 def table_failures(trials: list[Trial]) -> Table:
     """How the trials ended: per method and setting (table order), the % of its trials in each failure class
-    present (tfs_cli.bench.timeline; `tfs report --failures`)."""
-    from tfs_cli.bench.timeline import FAILURE_CLASSES
+    present (tfs_cli.trials.failure_class; `tfs report --failures`)."""
+    from tfs_cli.trials import FAILURE_CLASSES
 
     grouped = group_trials(trials)
     present = [c for c in FAILURE_CLASSES if any(t.failure_class == c for t in trials)]

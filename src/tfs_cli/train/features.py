@@ -11,6 +11,7 @@ import numpy as np
 import torch
 
 from tfs_cli.errors import TfsError, file_error
+from tfs_cli.inputs import POSE_OBJECTS, POSES_KEY
 from tfs_cli.nets.vision import VisionEncoder
 
 
@@ -64,8 +65,6 @@ def cache_vision_features(store_path: Path, encoder: VisionEncoder, name: str, b
         encoder.train(was_training)
 
 
-POSES_KEY = "features/privileged/poses"
-POSE_OBJECTS = 3                 # slots: the most task objects a setting has (Adjustment: rack, tube, fixture)
 
 
 def _episode_file(store_path: Path, source: str, seed: int) -> Path:

@@ -3,7 +3,7 @@ replaced by the task objects' true poses, read from the simulator. Beside DP+Tac
 tells perception from control: a policy that knows where everything is, feels what DP+Tactile+Force
 feels, and still fails is limited by its action learning, not by what its camera shows.
 
-Its observation is the cached poses of the current frame (`tfs_cli.train.features.POSES_KEY`: per object
+Its observation is the cached poses of the current frame (`tfs_cli.inputs.POSES_KEY`, cached by `tfs_cli.train.features`: per object
 slot a position in m and a quaternion wxyz, unused slots zero), each position taken relative to the TCP,
 standardised by statistics fitted on the training windows, then DP+Tactile+Force's proprio history,
 tactile field and wrench history."""
@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from tfs_cli.inputs import POSE_OBJECTS, POSES_KEY
 from tfs_cli.methods.dp_tf.model import TactileForceDP
-from tfs_cli.train.features import POSE_OBJECTS, POSES_KEY
 
 POSE_DIM = 7 * POSE_OBJECTS
 

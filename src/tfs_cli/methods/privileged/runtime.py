@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from tfs_cli.inputs import POSE_OBJECTS
 from tfs_cli.runtime.chunk import ChunkRuntime
-from tfs_cli.train.features import POSE_OBJECTS
 
 
 def object_pose_features(tasks) -> np.ndarray:
