@@ -140,9 +140,11 @@ def conv_stack(widths: tuple[int, ...]) -> list[nn.Module]:
 
 def small_cnn(dim: int, pool: str = "spatial_softmax", keypoints: int = 32,
               widths: tuple[int, ...] = SMALL_CNN_WIDTHS) -> nn.Sequential:
-    """(B, 3, H, W) → (B, dim): `conv_stack(widths)`, `pool` over the last map, and a Linear."""
-    pooled, pooled_width = pooling(pool, widths[-1] if widths else 3, keypoints)
-    return nn.Sequential(*conv_stack(widths), *pooled, nn.Linear(pooled_width, dim))
+    """(B, 3, H, W) → (B, dim): `conv_stack(widths)`, `pool` over the last map, and a Linear (built in that
+    order: the order the weights are drawn in)."""
+    convolutions = conv_stack(widths)
+    pooled, pooled_width = pooling(pool, widths[-1], keypoints)
+    return nn.Sequential(*convolutions, *pooled, nn.Linear(pooled_width, dim))
 
 
 def keypoint_cnn(keypoints: int, widths: tuple[int, ...]) -> nn.Sequential:
