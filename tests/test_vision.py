@@ -295,7 +295,7 @@ def test_the_in_domain_encoder_learns_and_policies_read_it_frozen(demos, tmp_pat
     from tests.helpers import policy_preset
     from tfs_cli.methods.load import load_policy
     from tfs_cli.train.policy import train_policy
-    from tfs_cli.train.vision import encoder_key, train_vision
+    from tfs_cli.train.vision import encoder_name, train_vision
 
     store = tmp_path / "store.h5"
     shutil.copy(demos[0], store)                     # the session's store stays as it is
@@ -307,7 +307,7 @@ def test_the_in_domain_encoder_learns_and_policies_read_it_frozen(demos, tmp_pat
     cfg["policy"]["vision"]["name"] = "spatial_ae"
     cfg["train_policy"].update(steps=10, batch=8, val_every=10)
     train_policy(store, cfg, "dp", tmp_path / "dp", tasks=["swiping"], vision_weights=str(weights))
-    key = encoder_key(weights)
+    key = f"features/vision/{encoder_name(weights)}"
     with h5py.File(store, "r") as f:
         cached, frame = f[key][7], f["frames/obs/rgb"][7]
     policy = load_policy(tmp_path / "dp")

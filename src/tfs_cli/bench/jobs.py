@@ -122,7 +122,7 @@ def run_job(ctx: Context, job: Job, emit: Emit) -> None:
 
 
 def trial_record(ctx: Context, job: Job, outcome: Outcome) -> dict:
-    """The trials.jsonl line of one trial, with its failure class (`tfs_cli.bench.timeline`)."""
+    """The trials.jsonl line of one trial, with its failure class (`tfs_cli.trials.failure_class`)."""
     spec = ctx.specs[job.setting]
     record = make_record(job.method, job.setting, spec["type"], outcome, ctx.checkpoints.get(f"{job.method}/{job.setting}"),
                          ctx.frame_hz)

@@ -122,7 +122,7 @@ class Row:
             self.stages.append(self.task.stage)
         failure = self._ending(policy_done)
         if self.timeline is not None:
-            self.timeline.sample(self.outcome.frames, self.task, self.loop.cell.tcp_pose()[0], last=failure is not None)
+            self.timeline.sample(self.outcome.frames, self.task, last=failure is not None)
         return False if failure is None else self.end(failure)
 
     def _ending(self, policy_done: bool) -> str | None:

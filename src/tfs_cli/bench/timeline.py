@@ -42,12 +42,13 @@ class Timeline:
         self._position = np.array(tcp_position, float)      # m, at the last sample (or the start)
         self._frames_since = 0
 
-    def sample(self, frame: int, task, tcp_position: np.ndarray, last: bool = False) -> None:
-        """Frame `frame` (the count of frames run) has ended with the TCP at `tcp_position` (3,) m; record
-        it when due or when it is the trial's `last`."""
+    def sample(self, frame: int, task, last: bool = False) -> None:
+        """Frame `frame` (the count of frames run) of `task` has ended; record it when due or when it is the
+        trial's `last` (the TCP is read only then)."""
         self._frames_since += 1
         if frame % self.every and not last:
             return
+        tcp_position = task.cell.tcp_pose()[0]
         speed = 1000.0 * float(np.linalg.norm(tcp_position - self._position)) * self.frame_hz / self._frames_since
         self._position, self._frames_since = np.array(tcp_position, float), 0
         self.progress.append(round(float(task.score), 4))

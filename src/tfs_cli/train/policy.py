@@ -63,14 +63,14 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
                         or cache_object_poses(store_path))
     elif vision["name"] == "spatial_ae":
         from tfs_cli.nets.vision import make_vision_encoder
-        from tfs_cli.train.features import has_features
-        from tfs_cli.train.vision import cache_encoder_features, encoder_key
+        from tfs_cli.train.features import cache_vision_features, has_features
+        from tfs_cli.train.vision import encoder_name
 
         weights = Path(vision_weights) if vision_weights else Workspace().vision_run() / ENCODER
-        encoder, key = make_vision_encoder(vision, weights), encoder_key(weights)
-        rank_zero_first(lambda: has_features(store_path, key.removeprefix("features/"))
-                        or cache_encoder_features(store_path, encoder, key))
-        meta.update(vision_key=key, vision_dim=encoder.out_dim, vision_weights=str(weights))
+        encoder, name = make_vision_encoder(vision, weights), encoder_name(weights)
+        rank_zero_first(lambda: has_features(store_path, f"vision/{name}")
+                        or cache_vision_features(store_path, encoder, name))
+        meta.update(vision_key=f"features/vision/{name}", vision_dim=encoder.out_dim, vision_weights=str(weights))
         if rank_and_world()[0] == 0:             # the run keeps its copy: it stays self-contained
             with atomic_path(out / VISION / ENCODER) as tmp:
                 shutil.copyfile(weights, tmp)

@@ -8,7 +8,8 @@ features say where things are in the image. No action, state or privileged label
 `train_vision.frames` frames spread evenly over the training episodes; validation the reconstruction
 MSE on frames of the held-out episodes. The run folder holds the usual checkpoint files and
 `encoder.safetensors` (the encoder's weights, what `policy.vision.name: spatial_ae` loads);
-`cache_encoder_features` writes the frozen encoder's features of every store frame into the store.
+`tfs_cli.train.features.cache_vision_features` writes the frozen encoder's features of every store frame
+into the store, as it does DINOv2's.
 """
 
 from __future__ import annotations
@@ -16,7 +17,6 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-import h5py
 import numpy as np
 import torch
 from safetensors.torch import save_file
@@ -117,31 +117,7 @@ def train_vision(store_path: Path, preset: dict, out: Path, resume: bool = False
     return metrics
 
 
-def encoder_key(weights: Path) -> str:
-    """The store key of a trained encoder's cached features: features/vision/spatial_ae-<sha256 prefix>, so
+def encoder_name(weights: Path) -> str:
+    """The name of a trained encoder's cached features (features/vision/<name>): spatial_ae-<sha256 prefix>, so
     another training of the encoder never reads features of the last one."""
-    return f"features/vision/spatial_ae-{hashlib.sha256(Path(weights).read_bytes()).hexdigest()[:12]}"
-
-
-@torch.no_grad()
-def cache_encoder_features(store_path: Path, encoder: VisionEncoder, key: str, progress=None) -> None:
-    """The frozen encoder's features of every frames/obs/rgb row as `key` (N, out_dim) float32, read and
-    written in sequential blocks under a temporary name, renamed when complete."""
-    encoder.eval()
-    with h5py.File(store_path, "a") as f:
-        rgb = f["frames/obs/rgb"]
-        group, name = f.require_group(str(Path(key).parent)), Path(key).name
-        if f"{name}.tmp" in group:
-            del group[f"{name}.tmp"]
-        staging = group.create_dataset(f"{name}.tmp", shape=(len(rgb), encoder.out_dim), dtype=np.float32,
-                                       chunks=(min(len(rgb), 4096), encoder.out_dim), compression="lzf")
-        for start in range(0, len(rgb), READ_BLOCK):
-            block = torch.from_numpy(rgb[start: start + READ_BLOCK])
-            staging[start: start + len(block)] = torch.cat([encoder(block[i: i + 512])
-                                                            for i in range(0, len(block), 512)]).numpy()
-            if progress is not None:
-                progress(start + len(block))
-        staging.attrs.update({"encoder": encoder.name, "out_dim": encoder.out_dim})
-        if name in group:
-            del group[name]
-        group.move(f"{name}.tmp", name)
+    return f"spatial_ae-{hashlib.sha256(Path(weights).read_bytes()).hexdigest()[:12]}"
