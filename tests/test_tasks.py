@@ -70,6 +70,30 @@ def test_wiping_keeps_force_in_band_and_contacts_the_vase(sim_cfg):
     assert min(grip) > 50                    # the handle never leaves the pads
 
 
+def test_a_wiped_bin_loses_its_mark_and_the_camera_sees_it(sim_cfg):
+    """What is left to wipe is observable: mid-wipe the covered bins' marks have the vase's colour and the
+    rest keep the dirt's, and the wrist image differs from the same state with every mark still dirty."""
+    from tfs_cli.sim.registry import make_expert
+    from tfs_cli.sim.sensors.camera import Camera
+    from tfs_cli.sim.tasks.wiping import DIRT_RGBA, VASE_RGBA
+
+    task, cell, loop = start_episode(sim_cfg, "wiping", 2)
+    expert = make_expert(task, 30)
+    while task.score < 0.5:
+        task.before_frame(loop)
+        loop.advance(*expert.act(loop.observe()))
+        task.after_frame(loop)
+    colours = cell.model.geom_rgba[task.marks]
+    covered = task.coverage.covered
+    assert 0 < covered.sum() < len(covered)
+    assert np.allclose(colours[covered], VASE_RGBA) and np.allclose(colours[~covered], DIRT_RGBA)
+    camera = Camera(cell, sim_cfg["camera"]["width"], sim_cfg["camera"]["height"])
+    seen = camera.render().astype(int)
+    cell.model.geom_rgba[task.marks] = DIRT_RGBA
+    unwiped = camera.render().astype(int)
+    assert np.abs(seen - unwiped).sum(axis=-1).astype(bool).sum() > 20     # pixels where a wiped mark was
+
+
 def test_a_fixed_height_wipe_fails(sim_cfg):
     """Without force regulation the vase's curvature breaks the band: a straight, level sweep
     that presses correctly at the top of the arc misses most of the path."""

@@ -9,7 +9,11 @@ s = R (φ + θ), with φ the angle of the sponge's contact point from the top (p
 crosses it on the marked strip (the contact point within `path.width` / 2 of the path along the
 vase's axis) with a sponge–vase normal force inside `scoring.force_band`. The strip sits
 `path.offset` m along the axis from the vase's middle, drawn per episode, so where to wipe has
-to be seen: the same stroke on a different vase misses the strip. Because the arc drops
+to be seen: the same stroke on a different vase misses the strip. The strip is painted one mark
+per bin, and a bin's mark vanishes (takes the vase's colour) once it is wiped, so what is left to
+wipe is seen too, as on a real dirty surface: after a perturbation the demonstrator sweeps back
+over the bins it missed, and without the marks that choice would rest on state no observation
+carries. Because the arc drops
 R(1 − cos θ) (≈ 1.7 cm) from its top to its ends, a wipe at fixed height loses contact or
 presses far out of the band: contact has to be regulated.
 """
@@ -26,7 +30,8 @@ from tfs_cli.sim.tasks.coverage import PathCoverage
 
 BOX, CYLINDER = mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER
 AXIS_X = [0.70710678, 0.0, 0.70710678, 0.0]            # turns a cylinder's z axis onto world x
-MARKS = 12                                              # painted segments that show the path
+VASE_RGBA = [0.72, 0.8, 0.9, 1.0]
+DIRT_RGBA = [0.95, 0.75, 0.1, 1.0]                      # a bin's mark until it is wiped; then VASE_RGBA
 
 
 def rot_x(angle: float) -> np.ndarray:
@@ -49,12 +54,13 @@ class Wiping(Task):
         platform.add_joint(name="platform", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1], range=[-0.05, 0.05],
                            damping=50.0)
         platform.add_geom(name="vase", type=CYLINDER, size=[radius, vase["length"] / 2, 0], quat=AXIS_X,
-                          mass=vase["mass"], rgba=[0.72, 0.8, 0.9, 1], friction=[vase["friction"], 0.005, 0.0001])
+                          mass=vase["mass"], rgba=VASE_RGBA, friction=[vase["friction"], 0.005, 0.0001])
         path = self.params["path"]
-        half, along = np.deg2rad(path["half_angle"]), np.array([path["offset"], 0.0, 0.0])
-        for i, phi in enumerate(np.linspace(-half, half, MARKS)):
+        half, along, bins = np.deg2rad(path["half_angle"]), np.array([path["offset"], 0.0, 0.0]), path["bins"]
+        for i in range(bins):                   # one mark per path bin, centred on it
+            phi = -half + (i + 0.5) * 2 * half / bins
             platform.add_geom(name=f"mark{i}", type=BOX, contype=0, conaffinity=0, group=0,
-                              size=[path["width"] / 2, radius * half / MARKS, 0.0005], rgba=[0.95, 0.75, 0.1, 1],
+                              size=[path["width"] / 2, radius * half / bins, 0.0005], rgba=DIRT_RGBA,
                               pos=along + radius * arc_normal(phi), quat=mat_to_quat(rot_x(phi)), mass=0.0)
         actuator = spec.add_actuator(name="platform", target="platform", trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_position(kp=50000.0, kv=3000.0)
@@ -77,6 +83,8 @@ class Wiping(Task):
         self.radius, self.half_angle = radius, half
         self.strip_offset = np.array([self.params["path"]["offset"], 0.0, 0.0])
         self.coverage = PathCoverage(2 * radius * half, self.params["path"]["bins"])
+        self.marks = np.array([m.geom(f"mark{i}").id for i in range(self.coverage.bins)])
+        m.geom_rgba[self.marks] = DIRT_RGBA
         tool = self.params["tool"]
         self.tool_length = tool["grasp_offset"] + tool["handle"][2] + 2 * tool["sponge"][2]   # TCP → sponge face
         self.contact_force = 0.0
@@ -143,6 +151,7 @@ class Wiping(Task):
         in_band = phi is not None and on_path and lo <= force <= hi
         s = None if phi is None else self.radius * (phi + self.half_angle)
         self.coverage.update(s, in_band)
+        self.cell.model.geom_rgba[self.marks[self.coverage.covered]] = VASE_RGBA
         self._track_recovery(loop.cell.data.time, in_band)
 
     def _track_recovery(self, t: float, in_band: bool) -> None:
