@@ -320,3 +320,44 @@ def test_the_in_domain_encoder_learns_and_policies_read_it_frozen(demos, tmp_pat
     missing = tmp_path / "nothing.safetensors"
     with pytest.raises(TfsError, match="tfs train vision"):
         make_vision_encoder({"name": "spatial_ae", "keypoints": 32}, missing)
+
+
+def test_pose_targets_are_in_the_tcp_frame():
+    """An object 10 cm along the TCP's own x axis, turned as the TCP is, is at (0.1, 0, 0) with identity
+    rotation columns in the TCP's frame, whatever the TCP's pose; an unused slot is absent."""
+    import mujoco
+
+    from tfs_cli.sim.spatial import rotation_matrix
+    from tfs_cli.train.vision import pose_targets
+
+    tcp_rot = rotation_matrix(np.array([0.4, -0.3, 1.1]))
+    tcp = np.array([0.4, -0.1, 0.3])
+    state = np.zeros((1, 17))
+    state[0, :3], state[0, 3:9] = tcp, np.r_[tcp_rot[:, 0], tcp_rot[:, 1]]
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, tcp_rot.flatten())
+    poses = np.zeros((1, 21))
+    poses[0, :7] = np.r_[tcp + tcp_rot @ [0.1, 0.0, 0.0], quat]
+    targets, present = pose_targets(poses, state)
+    np.testing.assert_allclose(targets[0, :9], [0.1, 0, 0, 1, 0, 0, 0, 1, 0], atol=1e-6)
+    assert present[0, :9].all() and not present[0, 9:].any() and not targets[0, 9:].any()
+
+
+def test_the_pose_objective_locates_the_objects(demos, tmp_path):
+    """With train_vision.pose_weight the encoder's keypoints come to predict where the reader is relative to the
+    TCP better than its mean position does, on frames it did not train on."""
+    import shutil
+
+    from tests.helpers import policy_preset
+    from tfs_cli.train.vision import train_vision
+
+    store = tmp_path / "store.h5"
+    shutil.copy(demos[0], store)
+    cfg = policy_preset(train_vision={"steps": 150, "pose_weight": 1.0, "reconstruction_weight": 0.0})
+    untrained = train_vision(store, policy_preset(train_vision={"steps": 1, "pose_weight": 1.0,
+                                                                "reconstruction_weight": 0.0}), tmp_path / "v0")
+    final = train_vision(store, cfg, tmp_path / "v1")
+    assert final["pose_mm"] < 0.7 * untrained["pose_mm"]
+    with pytest.raises(TfsError, match="both 0"):
+        train_vision(store, policy_preset(train_vision={"pose_weight": 0.0, "reconstruction_weight": 0.0}),
+                     tmp_path / "v2")

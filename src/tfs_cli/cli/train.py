@@ -212,7 +212,8 @@ def _fit_reference(method: str, store: Path, out: Path, tasks: list[str] | None)
 
 
 @train_app.command("vision", help="Train the frozen in-domain camera encoder (a spatial autoencoder on the store's "
-                   "frames) that policies read with policy.vision.name=spatial_ae.")
+                   "frames, optionally locating the objects: train_vision.pose_weight) that policies read with "
+                   "policy.vision.name=spatial_ae.")
 def train_vision(
     data: TrainingData = None,
     out: Annotated[Path, typer.Option("--out", help="Run folder.")] = WORKSPACE.vision_run(),
@@ -229,5 +230,6 @@ def train_vision(
     store = _store(data, out)
     with LossBar("vision", cfg["train_vision"]["steps"], "mse", "val_mse") as on_step:
         final = run_training(store, cfg, out, resume, device, on_step)
-    Console().print(f"wrote {out}: validation reconstruction mse {final['mse']:.4f}; train policies on it with "
+    poses = f", object position error {final['pose_mm']:.1f} mm" if "pose_mm" in final else ""
+    Console().print(f"wrote {out}: validation reconstruction mse {final['mse']:.4f}{poses}; train policies on it with "
                     f"--set policy.vision.name=spatial_ae (--vision-weights {out}/encoder.safetensors)")

@@ -111,6 +111,8 @@ train_vision:              # `tfs train vision` (train/vision.py): the frozen in
   frames: 40000            # training frames, spread evenly over the training episodes (1.1 GB at 96 x 96)
   val_frames: 2000         # validation frames of the held-out episodes
   decoder_side: 24         # px, side of the reconstructed image
+  reconstruction_weight: 1.0   # weight of the reconstruction MSE (the spatial autoencoder's objective)
+  pose_weight: 0.0         # weight of the objects' poses in the TCP frame, standardised MSE (simulator labels; 0: none)
   seed: 0
 bench:                     # `tfs bench` (bench/); docs/benchmark.md
   trials: 20               # trials per method and task setting (the paper's 20)

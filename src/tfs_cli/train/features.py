@@ -65,8 +65,6 @@ def cache_vision_features(store_path: Path, encoder: VisionEncoder, name: str, b
         encoder.train(was_training)
 
 
-
-
 def _episode_file(store_path: Path, source: str, seed: int) -> Path:
     """The episode file of `seed` in dataset folder `source` (as convert was given it: from the working folder,
     else beside the store's folder)."""
@@ -78,16 +76,15 @@ def _episode_file(store_path: Path, source: str, seed: int) -> Path:
                    "the datasets the store was converted from; run from the folder convert ran in")
 
 
-def cache_object_poses(store_path: Path) -> None:
-    """Write every frame's privileged poses (`Task.privileged_from` of its episode file's privileged/object_poses
-    and task parameters: position m, quaternion wxyz per slot, `POSE_OBJECTS` slots, unused ones zero) as POSES_KEY
-    (N, 7·POSE_OBJECTS) float32, filled under a temporary name and renamed when complete. Only the privileged
-    reference row reads them."""
+def object_poses(store_path: Path) -> np.ndarray:
+    """(N, 7·POSE_OBJECTS) float32: every store frame's privileged poses (`Task.privileged_from` of its episode
+    file's privileged/object_poses and task parameters: position m, quaternion wxyz per slot, `POSE_OBJECTS`
+    slots, unused ones zero), read from the dataset folders the store was converted from."""
     import json
 
     from tfs_cli.sim.registry import TASK_TYPES
 
-    with _open(store_path, "a") as f:
+    with _open(store_path, "r") as f:
         sources, episodes = json.loads(f.attrs["sources"]), f["episodes"]
         poses = np.zeros((f["frames/obs/state"].shape[0], 7 * POSE_OBJECTS), np.float32)
         for start, length, seed, source in zip(episodes["start"][:], episodes["length"][:], episodes["seed"][:],
@@ -97,6 +94,14 @@ def cache_object_poses(store_path: Path) -> None:
                 objects = task.privileged_from(episode["privileged/object_poses"][:],
                                                json.loads(episode.attrs["task_params"]))
             poses[start: start + length, : 7 * objects.shape[1]] = objects.reshape(len(objects), -1)[:length]
+    return poses
+
+
+def cache_object_poses(store_path: Path) -> None:
+    """Write `object_poses` of every frame as POSES_KEY (N, 7·POSE_OBJECTS) float32, filled under a temporary
+    name and renamed when complete. Only the privileged reference row reads them."""
+    poses = object_poses(store_path)
+    with _open(store_path, "a") as f:
         group, name = f.require_group(str(Path(POSES_KEY).parent)), Path(POSES_KEY).name
         if f"{name}.tmp" in group:
             del group[f"{name}.tmp"]

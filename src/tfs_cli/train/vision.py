@@ -1,15 +1,20 @@
 """`tfs train vision`: the in-domain wrist-camera encoder every method can share frozen, the way the paper
 freezes DINOv2 (no pretrained weights can be downloaded here, so it is trained once on the store's own frames).
 
-A deep spatial autoencoder (Finn et al. 2016): the keypoint CNN (`nets.vision.keypoint_cnn`: the small
-CNN's convolutions and spatial softmax, `policy.vision.keypoints` image positions) encodes a frame, a
-linear decoder reconstructs it at `train_vision.decoder_side` px from those positions alone, so the
-features say where things are in the image. No action, state or privileged label is read. Training reads
-`train_vision.frames` frames spread evenly over the training episodes; validation the reconstruction
-MSE on frames of the held-out episodes. The run folder holds the usual checkpoint files and
-`encoder.safetensors` (the encoder's weights, what `policy.vision.name: spatial_ae` loads);
-`tfs_cli.train.features.cache_vision_features` writes the frozen encoder's features of every store frame
-into the store, as it does DINOv2's.
+The keypoint CNN (`nets.vision.keypoint_cnn`: the small CNN's convolutions and spatial softmax,
+`policy.vision.keypoints` image positions) encodes a frame; two objectives, weighted by the preset:
+- reconstruction (`train_vision.reconstruction_weight`): a deep spatial autoencoder (Finn et al. 2016), a
+  linear decoder reconstructs the frame at `train_vision.decoder_side` px from the positions alone, so the
+  features say where things are in the image; no action, state or label is read;
+- poses (`train_vision.pose_weight`): an MLP head regresses, from the same positions, each task object's
+  position (m) and rotation (its first two columns) in the TCP's frame — what the privileged row reads
+  (`tfs_cli.train.features.object_poses`), labels from the simulator, standardised per channel — so the
+  features locate what the task needs (the strip, the slot, the hole), not only what dominates the pixels.
+Training reads `train_vision.frames` frames spread evenly over the training episodes; validation the
+reconstruction MSE and the mean position error (mm) on frames of the held-out episodes. The run folder holds
+the usual checkpoint files and `encoder.safetensors` (the encoder's weights, what
+`policy.vision.name: spatial_ae` loads); `tfs_cli.train.features.cache_vision_features` writes the frozen
+encoder's features of every store frame into the store, as it does DINOv2's.
 """
 
 from __future__ import annotations
@@ -27,28 +32,62 @@ from tfs_cli.atomic import atomic_path
 from tfs_cli.checkpoints import Run
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.errors import TfsError
+from tfs_cli.inputs import POSE_OBJECTS
 from tfs_cli.nets.vision import VisionEncoder, make_vision_encoder
+from tfs_cli.sim.actions import tcp_pose
 from tfs_cli.train.loop import pick_device, train
 from tfs_cli.workspace import ENCODER
 
 READ_BLOCK = 4096                # frames decompressed per sequential read of the store's RGB
 
 
-class SpatialAutoencoder(nn.Module):
-    """uint8 (B, H, W, 3) → the reconstruction MSE of the frames at `side` px from their keypoints."""
+POSE_CHANNELS = 9                # per object slot: position (3) and the rotation's first two columns (6), TCP frame
+POSITION_FLOOR, ROTATION_FLOOR = 1e-3, 1e-2   # m, and rotation-matrix units: the std below which a channel is not a label
 
-    def __init__(self, encoder: VisionEncoder, side: int):
+
+def pose_targets(poses: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Privileged poses (N, 7·POSE_OBJECTS) and proprio states (N, 17) → each slot's position (m) and rotation
+    columns in the TCP's frame, (N, 9·POSE_OBJECTS) float32, and whether each channel's slot is present (a zero
+    quaternion marks an unused one), same shape, bool."""
+    import mujoco
+
+    tcp, rot = tcp_pose(state)
+    slots = poses.reshape(len(poses), POSE_OBJECTS, 7).astype(float)
+    present = np.abs(slots[..., 3:]).sum(-1) > 0
+    mats = np.zeros((len(poses), POSE_OBJECTS, 9))
+    for (i, k) in zip(*np.nonzero(present), strict=True):
+        mujoco.mju_quat2Mat(mats[i, k], slots[i, k, 3:] / np.linalg.norm(slots[i, k, 3:]))
+    local = np.swapaxes(rot, -1, -2)[:, None]                                  # R_tcpᵀ, (N, 1, 3, 3)
+    position = (local @ (slots[..., :3] - tcp[:, None])[..., None])[..., 0]
+    columns = (local @ mats.reshape(-1, POSE_OBJECTS, 3, 3))[..., :2].swapaxes(-1, -2).reshape(len(poses), POSE_OBJECTS, 6)
+    targets = np.concatenate([position, columns], -1) * present[..., None]
+    return targets.reshape(len(poses), -1).astype(np.float32), np.repeat(present, POSE_CHANNELS, axis=1)
+
+
+class SpatialAutoencoder(nn.Module):
+    """uint8 (B, H, W, 3) → the weighted objectives of the keypoint encoder: the reconstruction MSE of the frames
+    at `side` px from their keypoints, and (with `pose_dim`) the masked MSE of the standardised pose targets."""
+
+    def __init__(self, encoder: VisionEncoder, side: int, pose_dim: int = 0):
         super().__init__()
         self.encoder, self.side = encoder, side
         self.decoder = nn.Linear(encoder.out_dim, 3 * side * side)
+        self.poses = nn.Sequential(nn.Linear(encoder.out_dim, 256), nn.Mish(), nn.Linear(256, pose_dim)) if pose_dim else None
 
     def target(self, rgb: torch.Tensor) -> torch.Tensor:
         """(B, 3, side, side): the normalised frames, area-downsampled."""
         return F.interpolate(self.encoder.pixels(rgb), size=(self.side, self.side), mode="area")
 
-    def loss(self, rgb: torch.Tensor) -> torch.Tensor:
+    def losses(self, rgb: torch.Tensor, poses: torch.Tensor | None = None, present: torch.Tensor | None = None
+               ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor | None]:
+        """(reconstruction MSE, pose MSE over the present channels or None, predicted poses or None)."""
         keypoints = self.encoder(rgb)
-        return F.mse_loss(self.decoder(keypoints).view(len(rgb), 3, self.side, self.side), self.target(rgb))
+        image = F.mse_loss(self.decoder(keypoints).view(len(rgb), 3, self.side, self.side), self.target(rgb))
+        if self.poses is None or poses is None:
+            return image, None, None
+        predicted = self.poses(keypoints)
+        error = (predicted - poses).square() * present
+        return image, error.sum() / present.sum().clamp(min=1), predicted
 
 
 def spread_rows(store: TrainingStore, episodes: np.ndarray, count: int) -> np.ndarray:
@@ -78,9 +117,12 @@ def read_frames(store: TrainingStore, rows: np.ndarray, progress=None) -> np.nda
 
 def train_vision(store_path: Path, preset: dict, out: Path, resume: bool = False, device: str = "auto",
                  on_step=None) -> dict:
-    """Train the spatial autoencoder on the store's frames; returns the final validation metrics and writes
-    out/encoder.safetensors."""
+    """Train the keypoint encoder on the store's frames; returns the final validation metrics (`mse`, and with
+    poses `pose_mm`) and writes out/encoder.safetensors."""
     cfg, vision = preset["train_vision"], {**preset["policy"]["vision"], "name": "spatial_ae"}
+    weights = {"image": cfg["reconstruction_weight"], "poses": cfg["pose_weight"]}
+    if not any(weights.values()):
+        raise TfsError("train_vision.reconstruction_weight and train_vision.pose_weight are both 0: set one above 0")
     torch.manual_seed(cfg["seed"])
     store = TrainingStore(store_path)
     try:
@@ -90,31 +132,76 @@ def train_vision(store_path: Path, preset: dict, out: Path, resume: bool = False
         valid = store.split("valid")
         valid_rows = spread_rows(store, valid if len(valid) else store.split("train"), cfg["val_frames"])
         train_frames, valid_frames = read_frames(store, train_rows), read_frames(store, valid_rows)
+        states = store.dataset("frames/obs/state")
+        train_states, valid_states = states[train_rows], states[valid_rows]
     finally:
         store.close()
-    model = SpatialAutoencoder(make_vision_encoder(vision), cfg["decoder_side"])
+    labels = _pose_labels(store_path, train_rows, valid_rows, train_states, valid_states) if weights["poses"] else None
+    model = SpatialAutoencoder(make_vision_encoder(vision), cfg["decoder_side"],
+                               0 if labels is None else labels["train"][0].shape[1])
     dev = pick_device(device)
     config = {"model": "spatial_ae", "preset": {"policy": {"vision": vision}, "train_vision": cfg},
               "meta": {"store": str(store_path), "frames": len(train_frames), "valid_frames": len(valid_frames)}}
 
+    def tensors(split: str, rows) -> tuple[torch.Tensor | None, torch.Tensor | None]:
+        if labels is None:
+            return None, None
+        targets, present = labels[split]
+        return torch.from_numpy(targets[rows]).to(dev), torch.from_numpy(present[rows]).to(dev)
+
     def step_loss(step: int):
         rng = np.random.default_rng([cfg["seed"], step])
-        batch = torch.from_numpy(train_frames[rng.integers(len(train_frames), size=cfg["batch"])]).to(dev)
-        loss = model.loss(batch)
-        return loss, {"loss": loss.item()}
+        rows = rng.integers(len(train_frames), size=cfg["batch"])
+        image, poses, _ = model.losses(torch.from_numpy(train_frames[rows]).to(dev), *tensors("train", rows))
+        loss = weights["image"] * image + (0.0 if poses is None else weights["poses"] * poses)
+        return loss, {"loss": loss.item(), "mse": image.item(), **({} if poses is None else {"pose": poses.item()})}
 
     @torch.no_grad()
     def validate() -> dict:
         model.eval()
-        losses = [model.loss(torch.from_numpy(valid_frames[i: i + 256]).to(dev)).item()
-                  for i in range(0, len(valid_frames), 256)]
-        return {"mse": float(np.mean(losses))}
+        images, millimetres = [], []
+        for i in range(0, len(valid_frames), 256):
+            rows = np.arange(i, min(i + 256, len(valid_frames)))
+            image, _, predicted = model.losses(torch.from_numpy(valid_frames[rows]).to(dev), *tensors("valid", rows))
+            images.append(image.item())
+            if predicted is not None:
+                millimetres.append(_position_error_mm(predicted.cpu().numpy(), labels, rows))
+        return {"mse": float(np.mean(images)), **({"pose_mm": float(np.nanmean(millimetres))} if millimetres else {})}
 
     train(model, step_loss, validate, cfg, Run(out), config, resume, dev, on_step)
     metrics = validate()
     with atomic_path(out / ENCODER) as tmp:
         save_file({k: v.contiguous().cpu() for k, v in model.encoder.net.state_dict().items()}, str(tmp))
     return metrics
+
+
+def _pose_labels(store_path: Path, train_rows: np.ndarray, valid_rows: np.ndarray, train_states: np.ndarray,
+                 valid_states: np.ndarray) -> dict:
+    """{"train"/"valid": (standardised targets, present mask), "mean", "std"}: the pose targets of the picked
+    rows, standardised by the training rows' statistics; a channel that varies less than its floor (a held tool's
+    pose in the hand) is masked out, so its jitter is not learnt at unit scale."""
+    from tfs_cli.train.features import object_poses
+
+    poses = object_poses(store_path)
+    raw = {"train": pose_targets(poses[train_rows], train_states), "valid": pose_targets(poses[valid_rows], valid_states)}
+    targets, present = raw["train"]
+    counts = present.sum(0)
+    mean = np.where(counts > 0, (targets * present).sum(0) / np.maximum(counts, 1), 0.0)
+    std = np.sqrt(np.where(counts > 0, ((targets - mean) ** 2 * present).sum(0) / np.maximum(counts, 1), 0.0))
+    floor = np.tile(np.r_[np.full(3, POSITION_FLOOR), np.full(6, ROTATION_FLOOR)], POSE_OBJECTS)
+    varies = std > floor
+    std = np.where(varies, std, 1.0)
+    labels = {split: (((t - mean) / std).astype(np.float32), (p & varies).astype(np.float32))
+              for split, (t, p) in raw.items()}
+    return {**labels, "mean": mean, "std": std, "raw_valid": raw["valid"][0]}
+
+
+def _position_error_mm(predicted: np.ndarray, labels: dict, rows: np.ndarray) -> float:
+    """Mean distance (mm) between predicted and true slot positions over the present slots of the validation rows."""
+    truth = labels["raw_valid"][rows].reshape(len(rows), POSE_OBJECTS, POSE_CHANNELS)[..., :3]
+    guess = (predicted * labels["std"] + labels["mean"]).reshape(len(rows), POSE_OBJECTS, POSE_CHANNELS)[..., :3]
+    present = labels["valid"][1][rows].reshape(len(rows), POSE_OBJECTS, POSE_CHANNELS)[..., :3].any(-1)
+    return float(1000 * np.linalg.norm(guess - truth, axis=-1)[present].mean()) if present.any() else float("nan")
 
 
 def encoder_name(weights: Path) -> str:
