@@ -116,6 +116,8 @@ def progress_chart(trials: list[Trial], out_dir: Path, stem: str = "progress") -
         ax.set_ylabel("mean completion (%)", fontsize=7)
         ax.tick_params(labelsize=7)
         ax.legend(fontsize=5.5, loc="upper left", frameon=False)
-    fig.suptitle("Completion over time (dotted: median time the perturbation fired)", fontsize=10)
+    perturbed = any(t.perturbation_time is not None for t in timed)
+    fig.suptitle("Completion over time" + (" (dotted: median time the perturbation fired)" if perturbed else ""),
+                 fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     return save_figures(fig, out_dir, stem)
