@@ -25,14 +25,14 @@ def probe_rollout(policy: Path, setting: str, trials: int, preset: str, measure:
     """The outcomes of `trials` bench trials (seeds seed_base + k), sorted by seed."""
     cfg = load_preset(preset)
     torch.set_num_threads(1)                     # as a bench worker: thread counts change float reductions too
-    step = rollout._Row.step
+    step = rollout.Row.step
 
     def probed_step(row, action, policy_done):
         ended = step(row, action, policy_done)
         measure(row)
         return ended
 
-    rollout._Row.step = probed_step
+    rollout.Row.step = probed_step
     outcomes: list[Outcome] = []
     base, block = cfg["bench"]["seed_base"], cfg["bench"]["batch"]
     loaded, spec = load_policy(policy), load_task_spec(setting)
@@ -42,5 +42,5 @@ def probe_rollout(policy: Path, setting: str, trials: int, preset: str, measure:
             rollout.run_trials(loaded, spec, cfg["sim"], [(k, base + k) for k in range(first, min(first + block, trials))],
                                outcomes.append, cameras=cameras)
     finally:
-        rollout._Row.step = step
+        rollout.Row.step = step
     return sorted(outcomes, key=lambda o: o.seed)
