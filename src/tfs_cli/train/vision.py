@@ -198,9 +198,11 @@ def _pose_labels(store_path: Path, train_rows: np.ndarray, valid_rows: np.ndarra
 
 def _position_error_mm(predicted: np.ndarray, labels: dict, rows: np.ndarray) -> float:
     """Mean distance (mm) between predicted and true slot positions over the present slots of the validation rows."""
-    truth = labels["raw_valid"][rows].reshape(len(rows), POSE_OBJECTS, POSE_CHANNELS)[..., :3]
-    guess = (predicted * labels["std"] + labels["mean"]).reshape(len(rows), POSE_OBJECTS, POSE_CHANNELS)[..., :3]
-    present = labels["valid"][1][rows].reshape(len(rows), POSE_OBJECTS, POSE_CHANNELS)[..., :3].any(-1)
+    shape = (len(rows), POSE_OBJECTS, POSE_CHANNELS)
+    truth = labels["raw_valid"][rows].reshape(shape)[..., :3]
+    learnt = labels["valid"][1][rows].reshape(shape)[..., :3].astype(bool)
+    guess = np.where(learnt, (predicted * labels["std"] + labels["mean"]).reshape(shape)[..., :3], truth)
+    present = learnt.any(-1)                     # a masked channel (one that does not vary) counts as known
     return float(1000 * np.linalg.norm(guess - truth, axis=-1)[present].mean()) if present.any() else float("nan")
 
 
