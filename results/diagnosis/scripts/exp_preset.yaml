@@ -1,0 +1,3 @@
+base: cpu
+bench:
+  seed_base: 300000
