@@ -19,7 +19,7 @@ from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
 from tfs_cli.sim.episode import Recorder
 from tfs_cli.sim.tasks.spec import load_task_spec
-from tfs_cli.trials import read_records, without_wall_clock
+from tfs_cli.trials import read_plan, read_records, without_wall_clock
 from tfs_cli.workspace import TRIALS
 
 BASE = 100000
@@ -169,9 +169,30 @@ def test_one_or_two_workers_and_a_resume_give_the_same_records(tmp_path):
         run_bench(make_plan(tmp_path, "killed", cells, specs, resume=True))
 
 
+def test_a_training_seed_benches_its_own_run_and_its_records_carry_it(tmp_path):
+    cells, specs = [("dp", "wiping"), ("expert", "wiping")], {"wiping": short("wiping", 0.5)}
+    run_bench(make_plan(tmp_path, "cell", cells, specs, trials=2))
+    seed1 = tmp_path / "runs/policy/dp/wiping-seed1"
+    seed1.mkdir()
+    (seed1 / "model.safetensors").write_bytes(b"another seed")
+    (seed1 / "config.yaml").write_text("model: dp\npreset: {train_policy: {seed: 2}}\n")
+    with pytest.raises(TfsError, match="trained with train_policy.seed 2, not 1"):
+        run_bench(make_plan(tmp_path, "cell", cells, specs, trials=2, train_seed=1, resume=True))
+    (seed1 / "config.yaml").write_text("model: dp\npreset: {train_policy: {seed: 1}}\n")
+    run_bench(make_plan(tmp_path, "cell", cells, specs, trials=2, train_seed=1, resume=True))   # one folder, two seeds
+    records = read_records(tmp_path / "cell" / TRIALS)[0]
+    assert sorted((r["method"], r["train_seed"], r["trial"]) for r in records) == [
+        ("dp", 0, 0), ("dp", 0, 1), ("dp", 1, 0), ("dp", 1, 1), ("expert", None, 0), ("expert", None, 1)]
+    checkpoints = read_plan(tmp_path / "cell" / "bench.json")["checkpoints"]
+    assert checkpoints["dp/wiping"] != checkpoints["dp/wiping-seed1"]
+    seed_one = [r for r in records if r["train_seed"] == 1]
+    assert {r["checkpoint"] for r in seed_one} == {checkpoints["dp/wiping-seed1"]}
+
+
 def test_a_resumed_block_runs_in_its_original_batch(tmp_path):
     plan = make_plan(tmp_path, "r", [("dp", "wiping")], {"wiping": short("wiping")}, trials=5)
-    jobs = pending_jobs(plan, {("dp", "wiping", 0), ("dp", "wiping", 1), ("dp", "wiping", 3)})
+    jobs = pending_jobs(plan, {("dp", "wiping", 0, 0), ("dp", "wiping", 0, 1), ("dp", "wiping", 0, 3),
+                               ("dp", "wiping", 1, 2)})        # trial 2 of training seed 1 is not this plan's
     assert [(j.trials, j.skip) for j in jobs] == [(((2, BASE + 2), (3, BASE + 3)), {3}), (((4, BASE + 4), (5, BASE + 5)),
                                                                                        {5})]
 

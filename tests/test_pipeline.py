@@ -116,8 +116,18 @@ def test_estimates_scale_with_the_measured_rates_and_trainings_wait_for_their_wo
     assert dp_wiping.command.arguments["out"] == Path("results/pipeline/wiping/dp")
     assert dp_wiping.command.arguments["workers"] == 1
     benches = [s for s in by_name if s.startswith("bench ")]
+    extra_seeds = sum(cfg["pipeline"]["policy_seeds"][m] - 1 for m in cfg["pipeline"]["methods"]) * 8
     assert len(benches) == len(by_name["report"].command.arguments["results"]) == len(
-        [*cfg["pipeline"]["methods"], *cfg["pipeline"]["references"], "expert"]) * 8 + len(cfg["pipeline"]["ablations"]) * 3
+        [*cfg["pipeline"]["methods"], *cfg["pipeline"]["references"], "expert"]) * 8 + len(
+        cfg["pipeline"]["ablations"]) * 3 + extra_seeds
+    ours_seed = by_name["train policy tacforesight wiping (seed 2)"]          # another training seed of a cell
+    assert ours_seed.command.arguments["out"] == Path("runs/policy/tacforesight/wiping-seed2")
+    assert ours_seed.command.arguments["overrides"] == ["train_policy.seed=2"] and ours_seed.needs == ("train wm (wrench)",)
+    bench_seed = by_name["bench tacforesight wiping (seed 2)"]
+    assert bench_seed.needs == ("train policy tacforesight wiping (seed 2)",)
+    assert bench_seed.command.arguments["train_seed"] == 2 and "--train-seed 2" in bench_seed.command.line()
+    assert bench_seed.command.arguments["out"] == Path("results/pipeline/wiping/tacforesight-seed2")
+    assert "train policy dp wiping (seed 1)" not in by_name and "bench expert wiping (seed 1)" not in by_name
     assert by_name["train wm (wrench)"].group == 0 < by_name["train policy dp wiping"].group == dp_wiping.group
     assert dp_wiping.group < by_name["bench dp swiping"].group == by_name["train policy dp swiping"].group
     assert schedule.simulate(fast, 2) < schedule.simulate(slow, 2) < sum(s.estimate_s for s in slow)

@@ -167,6 +167,29 @@ def test_paired_table_on_identical_and_better_methods(tmp_path):
     assert cells["foar"].mean is None
 
 
+def test_a_cell_of_several_training_seeds_is_their_mean_with_its_spread_and_pairs_within_a_seed(tmp_path, capsys):
+    rng = np.random.default_rng(3)
+    base = rng.uniform(0.2, 0.6, 20)
+    records = []
+    for seed, shift in enumerate((0.0, 0.2, 0.4)):      # Ours' seeds differ; dp's seed k is Ours' seed k less 0.1
+        records += [record("tacforesight", "wiping", i, float(b) + shift, train_seed=seed) for i, b in enumerate(base)]
+        records += [record("dp", "wiping", i, float(b) + shift - 0.1, train_seed=seed) for i, b in enumerate(base)]
+    records += [record("rdp", "wiping", i, float(b)) for i, b in enumerate(base)]              # one seed, no field
+    trials = load_records([write_results(tmp_path / "r", records)]).trials
+    assert len(trials) == 140                            # seeds are not merged away as replacements
+    table = table_one(trials)
+    ours = next(r for r in table.rows if r.key == "tacforesight").cells["wiping"]
+    assert ours.mean == pytest.approx(base.mean() + 0.2) and ours.seeds == 3 and ours.seed_sd == pytest.approx(0.2)
+    assert ours.lo < ours.mean < ours.hi and ours.hi - ours.lo < 0.2      # trial noise only: the seeds are strata
+    rdp = next(r for r in table.rows if r.key == "rdp").cells["wiping"]
+    assert rdp.seeds == 1 and rdp.seed_sd is None
+    paired = {row.key: row.cells["wiping"] for row in table_paired(trials, table).rows}
+    assert paired["dp"].n == 60 and paired["dp"].mean == pytest.approx(0.1) and paired["dp"].p < 0.001
+    assert paired["rdp"].n == 20 and paired["rdp"].mean == pytest.approx(0.0)        # seed 0 with seed 0 only
+    code, out, _ = run(capsys, "report", str(tmp_path / "r"))
+    assert code == 0 and "±20.0 (3 seeds)" in out and "the training-seed spread" in out
+
+
 def test_tables_two_and_three(capsys, tmp_path):
     runs = {c: [{"condition": c, "mse": m, "cosine": 0.99, "kl_sym": 0.01, "skill": 0.1, "frames_ahead": 8}
                 for m in (0.01 * (i + 1), 0.01 * (i + 1) + 0.002)] for i, c in enumerate(("none", "rgb", "state"))}

@@ -21,15 +21,17 @@ def _trial(method: str, setting: str, k: int) -> dict:
             "score": 1.0, "success": True, "tfs_version": "0.1.0"}
 
 
-def _bench_cell(work: Path, method: str, setting: str, trials: int) -> None:
-    folder = work / "results" / "pipeline" / setting / method
+def _bench_cell(work: Path, method: str, setting: str, trials: int, seed: int = 0) -> None:
+    folder = work / "results" / "pipeline" / setting / (f"{method}-seed{seed}" if seed else method)
     folder.mkdir(parents=True)
-    key = f"{method}/{setting}"
+    key = f"{method}/{setting}" + (f"-seed{seed}" if seed else "")
     (folder / "bench.json").write_text(json.dumps({
         "preset": "cpu", "seed_base": 100000, "trials": trials, "cells": [[method, setting]], "methods": [method],
         "settings": [setting], "checkpoints": {key: "sha256:" + key}, "policies": {},
         "cost": {key: {"trials": trials, "timed": trials}}}))
-    (folder / "trials.jsonl").write_text("".join(json.dumps(_trial(method, setting, k)) + "\n" for k in range(trials)))
+    seeded = {"train_seed": seed} if seed else {}
+    (folder / "trials.jsonl").write_text("".join(json.dumps(_trial(method, setting, k) | seeded) + "\n"
+                                                 for k in range(trials)))
 
 
 def _run(folder: Path, weights: bool) -> None:
@@ -45,6 +47,7 @@ def test_an_archive_with_carried_weights_restores_the_cells_logs_and_that_run(tm
     work = tmp_path / "work"
     for method, setting in (("dp", "wiping"), ("expert", "wiping"), ("dp", "swiping")):
         _bench_cell(work, method, setting, 3)
+    _bench_cell(work, "dp", "wiping", 3, seed=1)             # another training seed of a cell
     _bench_cell(work, "rdp", "wiping", 2)                   # stopped mid-cell: benched again whole, never mixed
     plan = json.loads((work / "results" / "pipeline" / "wiping" / "rdp" / "bench.json").read_text())
     (work / "results" / "pipeline" / "wiping" / "rdp" / "bench.json").write_text(json.dumps(plan | {"trials": 3}))
@@ -62,14 +65,15 @@ def test_an_archive_with_carried_weights_restores_the_cells_logs_and_that_run(tm
     assert not (archived / "carry" / "runs" / "policy").exists()
 
     fresh = tmp_path / "fresh"                             # the next machine: nothing of the working folder
-    assert restore(archived, fresh) == {"trials": 9, "logs": 2, "carried": 1}
-    for method, setting in (("dp", "wiping"), ("expert", "wiping"), ("dp", "swiping")):
-        cell = fresh / "results" / "pipeline" / setting / method
-        assert (cell / "trials.jsonl").read_text() == (work / "results" / "pipeline" / setting / method
+    assert restore(archived, fresh) == {"trials": 12, "logs": 2, "carried": 1}
+    for method, setting, folder in (("dp", "wiping", "dp"), ("expert", "wiping", "expert"), ("dp", "swiping", "dp"),
+                                    ("dp", "wiping", "dp-seed1")):
+        cell = fresh / "results" / "pipeline" / setting / folder
+        assert (cell / "trials.jsonl").read_text() == (work / "results" / "pipeline" / setting / folder
                                                        / "trials.jsonl").read_text()
         plan = json.loads((cell / "bench.json").read_text())
         assert plan["cells"] == [[method, setting]] and set(plan["cost"]) == set(plan["checkpoints"]) == {
-            f"{method}/{setting}"}
+            f"{method}/{setting}" + folder.removeprefix(method)}
     wm = fresh / "runs" / "wm" / "default"
     assert (wm / "state.pt").read_bytes() == b"optimizer" and (wm / "metrics.jsonl").read_text() == '{"step": 500}\n'
     assert (wm / "figures" / "fig5a.json").read_text() == '{"mean_lead_ms": 100.0}'        # Fig. 5's record too
@@ -95,14 +99,18 @@ def test_the_plan_skips_the_jobs_whose_users_are_recorded(tmp_path, monkeypatch)
 
     stages = plan()
     assert not any(s.recorded for s in stages.values())
-    for name in [n for n in stages if n.startswith("bench ") and n.endswith(" wiping")]:
-        _bench_cell(tmp_path, name.split()[1], "wiping", trials)
+    def bench_stage(stage) -> None:
+        arguments = stage.command.arguments
+        _bench_cell(tmp_path, arguments["methods"], arguments["tasks"], trials, arguments["train_seed"])
+
+    for stage in [s for n, s in stages.items() if n.startswith("bench ") and s.command.arguments["tasks"] == "wiping"]:
+        bench_stage(stage)
     stages = plan()
     assert stages["train policy dp wiping"].recorded and stages["train policy tacforesight wiping"].recorded
     assert not stages["train policy dp swiping"].done and not stages["collect wiping"].done
     assert not stages["train wm (wrench)"].done          # the other settings' TacForeSight still read it
-    for name in [n for n in stages if n.startswith("bench ") and not n.endswith(" wiping")]:
-        _bench_cell(tmp_path, name.split()[1], name.split()[2], trials)
+    for stage in [s for n, s in stages.items() if n.startswith("bench ") and s.command.arguments["tasks"] != "wiping"]:
+        bench_stage(stage)
     stages = plan()
     assert all(stages[n].recorded for n in stages if n.startswith("train policy"))
     wrench, none = stages["train wm (wrench)"], stages["train wm (none)"]

@@ -20,15 +20,18 @@ import numpy as np
 
 from tfs_cli import __version__
 from tfs_cli.errors import TfsError
+from tfs_cli.vocabulary import seeded
 
 SCHEMA = "docs/interfaces.md"
 WALL_CLOCK = ("wall_seconds", "latency_ms", "replan_latency_ms")     # differ between identical runs
 
 
-def make_record(method: str, setting: str, task: str, outcome, checkpoint: str | None, frame_hz: int) -> dict:
-    """The trials.jsonl line of one trial; `outcome` is how it went (`tfs_cli.bench.records.Outcome`)."""
+def make_record(method: str, setting: str, task: str, outcome, checkpoint: str | None, frame_hz: int,
+                train_seed: int | None = None) -> dict:
+    """The trials.jsonl line of one trial; `outcome` is how it went (`tfs_cli.bench.records.Outcome`);
+    `train_seed`: the policy's training seed (None: a method without a checkpoint)."""
     o = outcome
-    return {"method": method, "setting": setting, "task": task, "trial": o.trial, "seed": o.seed,
+    return {"method": method, "setting": setting, "task": task, "trial": o.trial, "seed": o.seed, "train_seed": train_seed,
             "score": o.score, "success": o.success, "stage": o.stage, "perturbation_time": o.perturbation_time,
             "recovery_time": o.recovery_time, "episode_frames": o.frames, "sim_seconds": o.frames / frame_hz,
             "wall_seconds": round(o.setup_s + o.sim_s + o.policy_s, 4), "latency_ms": _quantiles(o.latencies),
@@ -44,6 +47,17 @@ def _quantiles(seconds: list[float]) -> dict[str, float] | None:
     ms = np.asarray(seconds) * 1000
     return {name: round(float(np.percentile(ms, q)), 3) for name, q in (("p50", 50), ("p90", 90), ("p99", 99))} | {
         "max": round(float(ms.max()), 3), "mean": round(float(ms.mean()), 3)}
+
+
+def trial_key(record: dict) -> tuple[str, str, int, int]:
+    """What identifies a trial: (method, setting, training seed, trial); a record without a training seed
+    (no checkpoint, or written before the field) counts as seed 0."""
+    return record["method"], record["setting"], record.get("train_seed") or 0, record["trial"]
+
+
+def cell_name(method: str, setting: str, train_seed: int = 0) -> str:
+    """A cell's name in bench.json (its checkpoint and cost): `method/setting`, `-seed<s>` for a training seed s > 0."""
+    return f"{method}/{seeded(setting, train_seed)}"
 
 
 def without_wall_clock(record: dict) -> dict:
@@ -94,6 +108,7 @@ def check_record(obj: object, where: str) -> dict:
         raise _fail(where, f"'success' must be true or false, got {obj.get('success')!r}")
     _integer(obj, "trial", where)
     _integer(obj, "seed", where)
+    _integer(obj, "train_seed", where, optional=True)
     _number(obj, "recovery_time", where, optional=True)
     _integer(obj, "episode_frames", where, optional=True)
     _latency(obj, "latency_ms", where)

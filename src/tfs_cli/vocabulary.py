@@ -36,3 +36,8 @@ ABLATION_SETTINGS = ("wiping", "wiping_p", "swiping_p")   # Table III's columns
 WM_CONDITIONS = {"none": "w/o Condition", "rgb": "RGB Image", "state": "Robot State", "wrench": "Wrist Wrench"}
 WRENCH = "wrench"                          # TacForeSight's condition, the default
 STREAMED_CONDITIONS = (WRENCH, "none")     # the conditions a policy reads at run time (touch and the wrench only)
+
+
+def seeded(name: str, seed: int) -> str:
+    """The folder name of training seed `seed` of a run or cell named `name`: the name itself for seed 0."""
+    return f"{name}-seed{seed}" if seed else name

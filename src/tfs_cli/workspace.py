@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from tfs_cli.vocabulary import WRENCH
+from tfs_cli.vocabulary import WRENCH, seeded
 
 # a run folder (docs/interfaces.md#run-folders)
 CONFIG = "config.yaml"                 # everything needed to rebuild the model
@@ -58,14 +58,15 @@ class Workspace:
     def wm_run(self, condition: str, seed: int = 0) -> Path:
         """runs/wm/default (wrench) or runs/wm/<condition>; another training seed s adds `-seed<s>`."""
         name = "default" if condition == WRENCH else condition
-        return self.runs / "wm" / (f"{name}-seed{seed}" if seed else name)
+        return self.runs / "wm" / seeded(name, seed)
 
     def vision_run(self) -> Path:
         """`tfs train vision`'s default run folder: runs/vision/default."""
         return self.runs / VISION / "default"
 
-    def policy_run(self, method: str, setting: str) -> Path:
-        return self.runs / "policy" / method / setting
+    def policy_run(self, method: str, setting: str, seed: int = 0) -> Path:
+        """runs/policy/<method>/<setting>; another training seed s adds `-seed<s>` (`seeded`)."""
+        return self.runs / "policy" / method / seeded(setting, seed)
 
     @property
     def conditions_study(self) -> Path:
@@ -84,6 +85,6 @@ class Workspace:
     def pipeline_results(self) -> Path:
         return self.results / "pipeline"
 
-    def bench_cell(self, method: str, setting: str) -> Path:
-        """results/pipeline/<setting>/<method>: the pipeline's bench of one cell."""
-        return self.pipeline_results / setting / method
+    def bench_cell(self, method: str, setting: str, seed: int = 0) -> Path:
+        """results/pipeline/<setting>/<method>: the pipeline's bench of one cell (training seed s: `<method>-seed<s>`)."""
+        return self.pipeline_results / setting / seeded(method, seed)

@@ -18,7 +18,7 @@ from tfs_cli.bench.plan import BenchPlan, Job
 from tfs_cli.bench.records import Outcome, cost_of
 from tfs_cli.bench.user import UserPolicy, make_user_policy
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.trials import failure_class, make_record
+from tfs_cli.trials import cell_name, failure_class, make_record
 from tfs_cli.vocabulary import EXPERT, REFERENCES
 from tfs_cli.workspace import VIDEOS, Workspace
 
@@ -41,12 +41,14 @@ class Context:
     loader: Callable | None = None
     policies: dict[str, UserPolicy] = field(default_factory=dict)
     preset: dict = field(default_factory=dict)      # the bench's preset (its `bench` section is read)
+    train_seeds: dict[str, int | None] = field(default_factory=dict)   # method → its records' training seed
 
     @classmethod
     def of(cls, plan: BenchPlan) -> Context:
         return cls(specs=plan.specs, sim_cfg=plan.preset["sim"], runs=plan.runs, out=plan.out,
                    device=plan.preset["bench"]["device"], videos=plan.videos, checkpoints=plan.checkpoints,
-                   loader=plan.loader, policies=plan.policies, preset=plan.preset)
+                   loader=plan.loader, policies=plan.policies, preset=plan.preset,
+                   train_seeds={m: plan.seed_of(m) for m in plan.methods})
 
     @property
     def frame_hz(self) -> int:
@@ -87,7 +89,8 @@ def _policy(ctx: Context, job: Job):
             _worker["policy"] = make_user_policy(ctx.policies[job.method], job.setting, ctx.preset)
         else:
             loader = ctx.loader or load_method
-            _worker["policy"] = loader(job.method, Workspace(runs=ctx.runs).policy_run(*key), ctx.device, ctx.frame_hz)
+            folder = Workspace(runs=ctx.runs).policy_run(*key, ctx.train_seeds.get(job.method) or 0)
+            _worker["policy"] = loader(job.method, folder, ctx.device, ctx.frame_hz)
         if ctx.preset["bench"]["row_wise"] and job.method not in (EXPERT, *REFERENCES, *ctx.policies):
             from tfs_cli.bench.rowwise import RowWise
 
@@ -124,8 +127,9 @@ def run_job(ctx: Context, job: Job, emit: Emit) -> None:
 def trial_record(ctx: Context, job: Job, outcome: Outcome) -> dict:
     """The trials.jsonl line of one trial, with its failure class (`tfs_cli.trials.failure_class`)."""
     spec = ctx.specs[job.setting]
-    record = make_record(job.method, job.setting, spec["type"], outcome, ctx.checkpoints.get(f"{job.method}/{job.setting}"),
-                         ctx.frame_hz)
+    seed = ctx.train_seeds.get(job.method)
+    record = make_record(job.method, job.setting, spec["type"], outcome,
+                         ctx.checkpoints.get(cell_name(job.method, job.setting, seed or 0)), ctx.frame_hz, seed)
     record["failure_class"] = failure_class(record, ctx.preset["bench"]["stall_s"], spec.get("perturbation") is not None)
     return record
 

@@ -15,10 +15,11 @@ from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tfs_cli.bench.seeds import check_disjoint, run_meta, trial_seed
+from tfs_cli.bench.seeds import check_disjoint, check_train_seed, run_meta, trial_seed
 from tfs_cli.bench.user import UserPolicy
 from tfs_cli.checkpoints import checkpoint_hash
 from tfs_cli.errors import TfsError
+from tfs_cli.trials import cell_name
 from tfs_cli.vocabulary import ABLATION_SETTINGS, NO_CHECKPOINT, OURS
 from tfs_cli.workspace import MODEL, Workspace
 
@@ -52,7 +53,8 @@ class BenchPlan:
     resume: bool = False
     loader: Callable | None = None        # (method, folder, device, frame_hz) → policy; None: the runtime
     policies: dict[str, UserPolicy] = field(default_factory=dict)      # method → `--policy`
-    checkpoints: dict[str, str | None] = field(default_factory=dict)   # "method/setting" → sha256
+    checkpoints: dict[str, str | None] = field(default_factory=dict)   # cell_name → sha256
+    train_seed: int = 0                   # the policies' training seed: runs/policy/<method>/<setting>[-seed<s>]
     warnings: list[str] = field(default_factory=list)                  # found by resolve_checkpoints
 
     @property
@@ -62,6 +64,16 @@ class BenchPlan:
     @property
     def settings(self) -> list[str]:
         return list(dict.fromkeys(s for _, s in self.cells))
+
+    def seed_of(self, method: str) -> int | None:
+        """The training seed a method's records carry: the plan's for a checkpoint, None without one."""
+        return None if method in NO_CHECKPOINT or method in self.policies else self.train_seed
+
+    def cell_name(self, method: str, setting: str) -> str:
+        return cell_name(method, setting, self.seed_of(method) or 0)
+
+    def run_folder(self, method: str, setting: str) -> Path:
+        return Workspace(runs=self.runs).policy_run(method, setting, self.train_seed)
 
 
 def parse_list(text: str, valid: Collection[str], option: str, everything: Collection[str] | None = None) -> list[str]:
@@ -89,8 +101,9 @@ def plan_cells(methods: list[str], ablations: list[str], settings: list[str]) ->
 
 def train_command(plan: BenchPlan, method: str, setting: str) -> str:
     preset = "" if plan.preset_name == "cpu" else f" --preset {plan.preset_name}"
+    seed = f" --set train_policy.seed={plan.train_seed}" if plan.train_seed else ""
     return (f"tfs train policy --method {method} --task {setting} "
-            f"--out {Workspace(runs=plan.runs).policy_run(method, setting)}{preset}")
+            f"--out {plan.run_folder(method, setting)}{preset}{seed}")
 
 
 def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
@@ -101,14 +114,15 @@ def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
     padded = -(-plan.trials // plan.batch) * plan.batch          # the unrecorded trials that fill the last block
     seeds = [trial_seed(plan.seed_base, k) for k in range(padded)]
     for method, setting in plan.cells:
-        folder = Workspace(runs=plan.runs).policy_run(method, setting)
+        folder = plan.run_folder(method, setting)
         if method in NO_CHECKPOINT or method in plan.policies:
-            hashes[f"{method}/{setting}"] = None
+            hashes[plan.cell_name(method, setting)] = None
         elif not (folder / MODEL).is_file():
             missing.append(train_command(plan, method, setting))
         else:
             check_disjoint(folder, seeds, plan.seed_base)
-            hashes[f"{method}/{setting}"] = checkpoint_hash(folder)
+            check_train_seed(folder, plan.train_seed)
+            hashes[plan.cell_name(method, setting)] = checkpoint_hash(folder)
             trained_on = run_meta(folder).get("tasks") or []
             if trained_on and setting not in trained_on:
                 plan.warnings.append(f"{folder} was trained on {', '.join(trained_on)}, not {setting}: its "
@@ -119,14 +133,16 @@ def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
     return hashes
 
 
-def pending_jobs(plan: BenchPlan, done: set[tuple[str, str, int]]) -> list[Job]:
-    """The blocks that hold a trial without a record, in cell order. A block always has `batch` rows: the
-    trials past `trials` run unrecorded, so trial k runs in the same batch whatever `--trials` is."""
+def pending_jobs(plan: BenchPlan, done: set[tuple[str, str, int, int]]) -> list[Job]:
+    """The blocks that hold a trial without a record (`done`: `tfs_cli.trials.trial_key`s), in cell order. A block
+    always has `batch` rows: the trials past `trials` run unrecorded, so trial k runs in the same batch whatever
+    `--trials` is."""
     jobs = []
     for method, setting in plan.cells:
+        seed = plan.seed_of(method) or 0
         for first in range(0, plan.trials, plan.batch):
             block = range(first, first + plan.batch)
-            skip = frozenset(k for k in block if (method, setting, k) in done or k >= plan.trials)
+            skip = frozenset(k for k in block if (method, setting, seed, k) in done or k >= plan.trials)
             if len(skip) < len(block):
                 jobs.append(Job(method, setting, tuple((k, trial_seed(plan.seed_base, k)) for k in block), skip))
     return jobs

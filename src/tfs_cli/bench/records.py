@@ -23,7 +23,7 @@ from tfs_cli import __version__
 from tfs_cli.atomic import remove_temporaries, write_json
 from tfs_cli.bench.plan import BenchPlan
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.trials import merge_plans, read_plan, read_records
+from tfs_cli.trials import cell_name, merge_plans, read_plan, read_records, trial_key
 from tfs_cli.workspace import LATEST, PLAN, TRIALS
 
 if TYPE_CHECKING:
@@ -91,8 +91,8 @@ class TrialLog:
         os.close(self.fd)
 
 
-def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int]], dict]:
-    """The log to append to, the (method, setting, trial) already recorded, and bench.json's
+def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int, int]], dict]:
+    """The log to append to, the trials already recorded (`tfs_cli.trials.trial_key`), and bench.json's
     content for this run (a resumed run keeps the earlier plan's cells and cost). A folder that
     holds only what a failed start leaves (an empty log, temporaries) counts as new."""
     out = plan.out
@@ -111,7 +111,7 @@ def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int]], 
     write_json(out / PLAN, summary)
     log = TrialLog(out / TRIALS)
     point_latest(out)
-    return log, {(r["method"], r["setting"], r["trial"]) for r in records}, summary
+    return log, {trial_key(r) for r in records}, summary
 
 
 def _blank(path: Path) -> bool:
@@ -124,7 +124,7 @@ def _blank(path: Path) -> bool:
 def _plan_summary(plan: BenchPlan) -> dict:
     return {"tfs_version": __version__, "created": datetime.now().isoformat(timespec="seconds"),
             "preset": plan.preset_name, "seed_base": plan.seed_base, "seeds": "trial k runs seed seed_base + k",
-            "trials": plan.trials, "batch": plan.batch, "methods": plan.methods, "settings": plan.settings,
+            "trials": plan.trials, "batch": plan.batch, "train_seed": plan.train_seed, "methods": plan.methods, "settings": plan.settings,
             "cells": [list(c) for c in plan.cells], "checkpoints": plan.checkpoints,
             "policies": {name: p.target for name, p in plan.policies.items()}, "sim": plan.preset["sim"],
             "cost": {}}
@@ -138,14 +138,14 @@ def _cell_cost(summary: dict, cell: str) -> dict:
 
 def _recount(summary: dict, records: list[dict]) -> None:
     """Set every cell's `trials` in bench.json's `cost` to its records in trials.jsonl."""
-    counts = Counter(f"{r['method']}/{r['setting']}" for r in records)
+    counts = Counter(cell_name(*trial_key(r)[:3]) for r in records)
     for cell in [*summary["cost"], *counts]:
         _cell_cost(summary, cell)["trials"] = counts[cell]
 
 
-def add_cost(summary: dict, method: str, setting: str, cost: dict[str, float]) -> None:
+def add_cost(summary: dict, record: dict, cost: dict[str, float]) -> None:
     """Count a new record and add its cost (s) under its cell in bench.json's `cost`."""
-    cell = _cell_cost(summary, f"{method}/{setting}")
+    cell = _cell_cost(summary, cell_name(*trial_key(record)[:3]))
     cell["trials"] += 1
     cell["timed"] += 1
     for key in COST:

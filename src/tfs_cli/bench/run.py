@@ -39,7 +39,7 @@ def run_bench(plan: BenchPlan, on_start: Callable[[int], None] | None = None,
 
     def emit(record: dict, cost: dict[str, float]) -> None:
         log.append(record)
-        add_cost(summary, record["method"], record["setting"], cost)
+        add_cost(summary, record, cost)
         save_summary(plan.out, summary)                     # bench.json's counts follow the records
         stats.trials += 1
         for key in COST:

@@ -29,6 +29,21 @@ def run_meta(folder: Path) -> dict:
     return config.get("meta") or {}
 
 
+def run_train_seed(folder: Path) -> int:
+    """The `train_policy.seed` a policy run was trained with (0 when its config.yaml names none)."""
+    path = folder / CONFIG
+    config = (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
+    return int(((config.get("preset") or {}).get("train_policy") or {}).get("seed") or 0)
+
+
+def check_train_seed(folder: Path, seed: int) -> None:
+    """Refuse a run whose training seed is not the one its records would carry."""
+    trained = run_train_seed(folder)
+    if trained != seed:
+        raise TfsError(f"{folder} was trained with train_policy.seed {trained}, not {seed}: bench it with "
+                       f"--train-seed {trained} (from runs/policy/<method>/<setting>-seed{trained} when {trained} > 0)")
+
+
 def training_seeds(folder: Path) -> set[int]:
     """Seeds of the episodes a policy run trained on: those of the store its config.yaml names
     (`meta.store`; empty when it names none or the store is gone)."""

@@ -55,6 +55,10 @@ def bench(
     videos: Annotated[str, typer.Option("--videos", help="Videos of failures, all trials, or none.")] = "none",
     resume: Annotated[bool, typer.Option("--resume",
                                          help="Continue a results folder: run only trials without a record.")] = False,
+    train_seed: Annotated[int, typer.Option("--train-seed", min=0,
+                                            help="Training seed of the policies: bench runs/policy/<method>/"
+                                                 "<setting>-seed<s> (seed 0: <setting>), each trained with "
+                                                 "train_policy.seed s; the records carry it.")] = 0,
     seed_base: Annotated[int, typer.Option("--seed-base", min=0,
                                            help="First evaluation seed: trial k runs seed_base + k. "
                                                 "Default: the preset's (100000).")] = None,
@@ -88,7 +92,7 @@ def bench(
                      preset_name=preset, preset=config, out=_results_folder(out, resume), runs=runs,
                      trials=trials or sizes["trials"], seed_base=sizes["seed_base"] if seed_base is None else seed_base,
                      batch=sizes["batch"], workers=workers, backend=backend, ray_address=ray_address, videos=videos,
-                     resume=resume, policies={user.name: user} if user else {})
+                     resume=resume, policies={user.name: user} if user else {}, train_seed=train_seed)
     console = Console()
     board = _Board(plan)
     live = Live(console=console, refresh_per_second=2)

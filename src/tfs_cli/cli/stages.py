@@ -199,6 +199,20 @@ def wm_stage(condition: str, seed: int) -> str:
     return f"train wm ({condition})" if seed == 0 else f"train wm ({condition}, seed {seed})"
 
 
+def policy_seeds(pipe: dict, method: str) -> int:
+    """How many training seeds the plan trains and benches of `method` (`pipeline.policy_seeds`; 1 for a method
+    it does not name: the references, and a method without weights benches once)."""
+    return 1 if method in NO_CHECKPOINT or method in REFERENCES else pipe["policy_seeds"].get(method, 1)
+
+
+def _seeded(name: str, seed: int) -> str:
+    return name if seed == 0 else f"{name} (seed {seed})"
+
+
+def policy_stage(method: str, setting: str, seed: int = 0) -> str:
+    return _seeded(f"train policy {method} {setting}", seed)
+
+
 def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
     """Every stage of the pipeline in order, with its command, its estimate from the measured `rates`
     (`tfs_cli.cli.calibration`) and whether it is done."""
@@ -244,8 +258,9 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
     methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells
     steps = policy_cfg["steps"]
-    for method, setting in [cell for cell in cells if cell[0] not in NO_CHECKPOINT]:
-        folder = ws.policy_run(method, setting)
+    seeded_cells = [(m, s, seed) for m, s in cells for seed in range(policy_seeds(pipe, m))]
+    for method, setting, seed in [cell for cell in seeded_cells if cell[0] not in NO_CHECKPOINT]:
+        folder = ws.policy_run(method, setting, seed)
         condition = None
         if method in REFERENCES:             # fitted from the demos without gradient steps
             estimate, done, needs = fixed["job_start_s"] + fixed["reference_s"], (folder / MODEL).exists(), ()
@@ -254,23 +269,24 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             estimate = _training_s(rates["train"][method], steps, resumable_steps(folder), policy_cfg["val_every"],
                                    fixed["job_start_s"])
             done, needs = _run_complete(folder, steps), (f"train wm ({condition})",) if condition else ()
-        stages.append(Stage(f"train policy {method} {setting}", Command("train policy", train_policy, {
+        stages.append(Stage(policy_stage(method, setting, seed), Command("train policy", train_policy, {
             "method": method, "task": setting, "data": [store], "out": folder,
-            "resume": method not in REFERENCES and _resume(folder, steps), "preset": preset_name}),
+            "resume": method not in REFERENCES and _resume(folder, steps), "preset": preset_name,
+            "overrides": [f"train_policy.seed={seed}"] if seed else None}),
             estimate, done, True, needs, folder, 0 if method in REFERENCES else steps,
             1 + pipe["settings"].index(setting), reads=ws.wm_run(condition) if condition else None))
     trials = cfg["bench"]["trials"]
-    for method, setting in cells:             # each cell's bench as soon as its policy is trained
-        results = ws.bench_cell(method, setting)
+    for method, setting, seed in seeded_cells:     # each cell's bench as soon as its policy is trained
+        results = ws.bench_cell(method, setting, seed)
         recorded = _trials_recorded(results)
-        stages.append(Stage(f"bench {method} {setting}", Command("bench", bench, {
+        stages.append(Stage(_seeded(f"bench {method} {setting}", seed), Command("bench", bench, {
             "methods": method, "tasks": setting, "trials": trials, "out": results, "workers": 1, "preset": preset_name,
-            "resume": (results / TRIALS).exists()}),
+            "resume": (results / TRIALS).exists(), "train_seed": seed}),
             bench_estimate_s(cfg, rates, [(method, setting)], trials - min(recorded, trials), workers=1),
-            recorded >= trials, True, () if method in NO_CHECKPOINT else (f"train policy {method} {setting}",),
+            recorded >= trials, True, () if method in NO_CHECKPOINT else (policy_stage(method, setting, seed),),
             group=1 + pipe["settings"].index(setting)))
     stages.append(Stage("report", Command("report", report, {
-        "results": [ws.bench_cell(m, s) for m, s in cells], "fmt": "markdown",
+        "results": [ws.bench_cell(m, s, seed) for m, s, seed in seeded_cells], "fmt": "markdown",
         "out": ws.pipeline_results / REPORT, "figures": ws.pipeline_results / FIGURES,
         "with_paper": True, "wm_eval": [ws.wm_run(c, seed) / EVAL for c, seed in wm_runs(pipe)]}),
         fixed["report_s"], False))

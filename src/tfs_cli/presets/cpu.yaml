@@ -181,6 +181,18 @@ pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chai
     none: 3
     state: 3
     rgb: 1                 # its image CNN makes a seed cost as much as a wrench model's (docs/performance.md)
+  policy_seeds:            # training seeds per learned method (train_policy.seed 0, 1, …), each benched on the same
+    tacforesight: 3        # 20 trials: its cells give the mean over seeds with their spread (docs/report.md);
+    dp_tf: 3               # the best baseline of the first edition; the ablations' Ours is these seeds
+    dp: 1
+    kinedex: 1
+    foar: 1
+    rdp: 1
+    parallel_fusion: 1
+    no_force_condition: 1
+    no_predicted_tactile: 1
+    no_cross_attention: 1
+    no_adaptive_gate: 1
   expert: true             # bench the scripted experts too (the ceiling row)
   workers: 2               # processes for collect and bench, and trainings run side by side (one thread each)
   references: [zero, mean, replay]   # the blind reference rows benched beside the expert (docs/benchmark.md)

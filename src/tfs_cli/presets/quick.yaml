@@ -19,3 +19,4 @@ pipeline:
     eval_wm_s: 3.0
     figures_s: 3.0
   wm_seeds: {wrench: 1, none: 1, state: 1, rgb: 1}
+  policy_seeds: {tacforesight: 1, dp_tf: 1}

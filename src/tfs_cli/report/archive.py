@@ -31,7 +31,7 @@ from pathlib import Path
 
 from tfs_cli.data.manifest import MANIFEST
 from tfs_cli.errors import TfsError
-from tfs_cli.trials import merge_plans, read_plan
+from tfs_cli.trials import cell_name, merge_plans, read_plan, trial_key
 from tfs_cli.workspace import CONFIG, EVAL, FIGURES, METRICS, MODEL, PLAN, STATE, TRAIN_WEIGHTS, TRIALS, Workspace
 
 RUN_FILES = (CONFIG, METRICS, EVAL, f"{FIGURES}/fig5a.json", f"{FIGURES}/fig5b.json")   # a run's records
@@ -179,12 +179,13 @@ def check_store(records: Path, store: Path) -> None:
 def _keep_old(out: Path, tmp: Path) -> None:
     """Add to the archive being written at `tmp` what the existing archive `out` holds and `tmp` lacks:
     the trials of the cells `tmp` has none of (their plan merged in) and every other file."""
-    new_cells = {(t["method"], t["setting"]) for t in _trial_lines(tmp / TRIALS)}
-    kept = [t for t in _trial_lines(out / TRIALS) if (t["method"], t["setting"]) not in new_cells]
+    new_cells = {trial_key(t)[:3] for t in _trial_lines(tmp / TRIALS)}          # (method, setting, training seed)
+    kept = [t for t in _trial_lines(out / TRIALS) if trial_key(t)[:3] not in new_cells]
     if kept:
         old_plan = read_plan(out / PLAN)
-        names = {f"{m}/{s}" for m, s in new_cells}
-        old_plan |= {"cells": [c for c in old_plan["cells"] if tuple(c) not in new_cells],
+        names = {cell_name(*cell) for cell in new_cells}
+        benched = {cell[:2] for cell in new_cells}
+        old_plan |= {"cells": [c for c in old_plan["cells"] if tuple(c) not in benched],
                      "checkpoints": {k: v for k, v in old_plan["checkpoints"].items() if k not in names},
                      "cost": {k: v for k, v in old_plan["cost"].items() if k not in names}}
         plan = merge_plans(old_plan, read_plan(tmp / PLAN), out) if (tmp / PLAN).exists() else old_plan

@@ -23,7 +23,9 @@ class TableCell:
     paper: float | None = None
     p: float | None = None       # paired test p-value
     bold: bool = False
-    few: bool = False            # fewer trials than the paper's 20
+    few: bool = False            # fewer trials than the paper's 20 (per training seed)
+    seeds: int = 1               # training seeds pooled in the cell
+    seed_sd: float | None = None  # sample std of the per-seed means (two seeds or more)
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,19 @@ def outcome_cell(values: np.ndarray, flag_few: bool = True) -> TableCell:
     else:
         (lo, hi), kind = stats.bootstrap(values), "bootstrap"
     return TableCell(mean, lo, hi, int(values.size), kind, few=flag_few and values.size < PAPER_TRIALS)
+
+
+def seeded_cell(groups: list[np.ndarray]) -> TableCell:
+    """A cell of one or more training seeds (`groups`: each seed's trial values, seeds in any order). One seed:
+    `outcome_cell`. Several: the mean of the seeds' means with the trial-noise interval of `average_cell` (the
+    seeds as strata), the std of the seeds' means beside it, and `few` when a seed holds fewer than 20 trials."""
+    groups = [g for g in groups if g.size]
+    if len(groups) <= 1:
+        return outcome_cell(groups[0] if groups else np.array([]))
+    cell = average_cell(groups)
+    cell.seeds, cell.seed_sd = len(groups), float(np.std([g.mean() for g in groups], ddof=1))
+    cell.few = any(g.size < PAPER_TRIALS for g in groups)
+    return cell
 
 
 def average_cell(groups: list[np.ndarray]) -> TableCell:
@@ -127,3 +142,11 @@ def note_few(table: Table) -> None:
         return
     parts = [f"n={n}: " + ", ".join(f"{r.label} {c.label}" for r, c, cell in few if cell.n == n) for n in counts]
     table.notes.append(f"† fewer than {PAPER_TRIALS} trials — " + "; ".join(parts) + ".")
+
+
+def note_seeds(table: Table) -> None:
+    """A footnote on how a cell of several training seeds is made, when the table has one."""
+    if any(cell.seeds > 1 for row in table.rows for cell in row.cells.values()):
+        table.notes.append("±s (k seeds): the cell pools k training seeds, 20 bench trials each: the mean of the "
+                           "seeds' means, its 95% interval over the trials with the seeds as strata (trial noise "
+                           "of these k policies), and ±s the std of the seeds' means (the training-seed spread).")

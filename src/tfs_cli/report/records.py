@@ -1,6 +1,6 @@
 """Load benchmark trial records (`results/<name>/trials.jsonl`) from one or more folders and merge them.
 
-Merging: records are keyed by (method, setting, trial). A later record with the same key replaces
+Merging: records are keyed by (method, setting, training seed, trial). A later record with the same key replaces
 the earlier one — later lines of a file replace earlier lines (a resumed benchmark re-recording a
 trial), and later folders on the command line replace earlier folders. No trial is counted twice;
 every replacement is reported as a warning.
@@ -34,10 +34,16 @@ class Trial:
     replan_latency_ms: dict = field(default_factory=dict)
     failure_class: str = ""                        # tfs_cli.trials.FAILURE_CLASSES
     timeline: dict | None = field(default=None, compare=False)
+    train_seed: int = 0                            # the policy's training seed (0 also: none, or not recorded)
 
     @property
-    def key(self) -> tuple[str, str, int]:
-        return self.method, self.setting, self.trial
+    def key(self) -> tuple[str, str, int, int]:
+        return self.method, self.setting, self.train_seed, self.trial
+
+    @property
+    def pair(self) -> tuple[int, int]:
+        """What matches two methods' trials in a paired test: the training seed, then the bench seed."""
+        return self.train_seed, self.seed
 
 
 @dataclass
@@ -61,7 +67,7 @@ def as_trial(record: dict) -> Trial:
                  episode_frames=record.get("episode_frames"), latency_ms=_latency(record.get("latency_ms")),
                  replan_latency_ms=_latency(record.get("replan_latency_ms")),
                  failure_class=record.get("failure_class") or failure_class(record, 0.0, record["setting"] in PERTURBED),
-                 timeline=record.get("timeline"))
+                 timeline=record.get("timeline"), train_seed=record.get("train_seed") or 0)
 
 
 def trials_file(path: Path) -> Path:
@@ -83,7 +89,7 @@ def trials_file(path: Path) -> Path:
 
 def load_records(paths: list[Path]) -> Records:
     """Read and merge the trials of several results folders (later ones win, see the module doc)."""
-    merged: dict[tuple[str, str, int], Trial] = {}
+    merged: dict[tuple[str, str, int, int], Trial] = {}
     warnings: list[str] = []
     replaced = 0
     for path in paths:
@@ -97,5 +103,5 @@ def load_records(paths: list[Path]) -> Records:
             replaced += trial.key in merged
             merged[trial.key] = trial
     if replaced:
-        warnings.append(f"{replaced} records replaced by later ones with the same (method, setting, trial)")
+        warnings.append(f"{replaced} records replaced by later ones with the same (method, setting, training seed, trial)")
     return Records(list(merged.values()), warnings)

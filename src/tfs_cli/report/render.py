@@ -12,7 +12,8 @@ from tfs_cli.report.cells import Column, Table, TableCell
 
 FORMATS = ("markdown", "latex", "csv", "html")
 NO_DATA = "–"
-CSV_FIELDS = ("table", "method", "setting", "mean", "lo", "hi", "n", "interval", "unit", "paper", "p_value")
+CSV_FIELDS = ("table", "method", "setting", "mean", "lo", "hi", "n", "interval", "unit", "paper", "p_value", "seeds",
+              "seed_sd")
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,8 @@ def cell_text(cell: TableCell, column: Column) -> CellText:
         spread = f"± {(cell.hi - cell.mean) * column.scale:.{column.digits}f}"
     elif cell.interval:
         spread = f"[{cell.lo * column.scale:.{bound}f}, {cell.hi * column.scale:.{bound}f}]"
+    if cell.seed_sd is not None:
+        spread += f" ±{cell.seed_sd * column.scale:.{column.digits}f} ({cell.seeds} seeds)"
     return CellText(mean=_number(cell.mean * column.scale, column.digits, column.signed), spread=spread,
                     count=f"n={cell.n}" if column.show_n else "", p="" if cell.p is None else _p(cell.p),
                     paper=paper, few=cell.few, bold=cell.bold)
@@ -156,7 +159,8 @@ def csv_text(tables: list[Table]) -> str:
                 cell = row.cells.get(c.key, TableCell())
                 writer.writerow([table.key, row.key, c.key, _csv_value(cell.mean, c.scale), _csv_value(cell.lo, c.scale),
                                  _csv_value(cell.hi, c.scale), cell.n, cell.interval, c.unit,
-                                 _csv_value(cell.paper, c.scale), _csv_value(cell.p)])
+                                 _csv_value(cell.paper, c.scale), _csv_value(cell.p), cell.seeds,
+                                 _csv_value(cell.seed_sd, c.scale)])
     return buffer.getvalue()
 
 

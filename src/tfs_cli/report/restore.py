@@ -24,7 +24,7 @@ from pathlib import Path
 from tfs_cli.atomic import atomic_path, write_json
 from tfs_cli.errors import TfsError
 from tfs_cli.report.archive import CARRY, RUN_FILES, WEIGHTS
-from tfs_cli.trials import read_plan, read_records
+from tfs_cli.trials import cell_name, read_plan, read_records, trial_key
 from tfs_cli.workspace import MODEL, PLAN, STATE, TRIALS, Workspace
 
 
@@ -34,8 +34,8 @@ def _check_records(records: Path) -> None:
                        "`tfs archive --out` wrote, e.g. results/cpu")
 
 
-def _cell_plan(plan: dict, method: str, setting: str) -> dict:
-    key = f"{method}/{setting}"
+def _cell_plan(plan: dict, method: str, setting: str, seed: int) -> dict:
+    key = cell_name(method, setting, seed)
     return plan | {"methods": [method], "settings": [setting], "cells": [[method, setting]],
                    "checkpoints": {k: v for k, v in plan["checkpoints"].items() if k == key},
                    "policies": {k: v for k, v in plan.get("policies", {}).items() if k == method},
@@ -50,16 +50,16 @@ def restore_cells(records: Path, workdir: Path) -> int:
     if not records_trials:
         return 0
     plan = read_plan(records / PLAN)
-    by_cell: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    by_cell: dict[tuple[str, str, int], list[dict]] = defaultdict(list)
     for record in records_trials:
-        by_cell[record["method"], record["setting"]].append(record)
+        by_cell[trial_key(record)[:3]].append(record)
     restored = 0
-    for (method, setting), cell_trials in by_cell.items():
-        folder = Workspace.under(workdir).bench_cell(method, setting)
+    for (method, setting, seed), cell_trials in by_cell.items():
+        folder = Workspace.under(workdir).bench_cell(method, setting, seed)
         if (folder / TRIALS).exists() or len(cell_trials) < plan["trials"]:
             continue
         folder.mkdir(parents=True, exist_ok=True)
-        write_json(folder / PLAN, _cell_plan(plan, method, setting))
+        write_json(folder / PLAN, _cell_plan(plan, method, setting, seed))
         with atomic_path(folder / TRIALS) as tmp:
             tmp.write_text("".join(json.dumps(r) + "\n" for r in cell_trials))
         restored += len(cell_trials)

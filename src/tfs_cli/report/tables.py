@@ -16,7 +16,9 @@ from tfs_cli.report.cells import (
     average_cell,
     mark_best,
     note_few,
+    note_seeds,
     outcome_cell,
+    seeded_cell,
     spread_cell,
 )
 from tfs_cli.report.records import Trial
@@ -44,6 +46,12 @@ def _values(trials: list[Trial], metric: str) -> np.ndarray:
     policy recovers and completes, so its completion score is the success (0 or 1)."""
     return np.array([float(t.success) if metric == "success" or t.setting in PERTURBED else t.score
                      for t in trials])
+
+
+def _seed_values(trials: list[Trial], metric: str) -> list[np.ndarray]:
+    """A cell's values per training seed, seeds in ascending order."""
+    seeds = sorted({t.train_seed for t in trials})
+    return [_values([t for t in trials if t.train_seed == seed], metric) for seed in seeds]
 
 
 def user_rows(trials: list[Trial]) -> list[str]:
@@ -97,7 +105,7 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
     rows = []
     for method in methods:
         values = {s: _values(grouped.get((method, s), []), metric) for s in SETTINGS}
-        cells = {s: outcome_cell(v) for s, v in values.items()}
+        cells = {s: seeded_cell(_seed_values(grouped.get((method, s), []), metric)) for s in SETTINGS}
         cells["avg_nominal"] = average_cell([values[s] for s in NOMINAL])
         cells["avg_perturbation"] = average_cell([values[s] for s in PERTURBED])
         if with_paper and method in paper.TABLE_I:
@@ -123,6 +131,7 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
     if with_paper:
         table.notes.append("(paper N): paper Table I (real xArm7, 20 trials per cell, completion score); its averages "
                            "are of its cells — 79.0% and 86.7% for Ours, as its Sec. IV-C quotes.")
+    note_seeds(table)
     note_few(table)
     return table
 
@@ -137,7 +146,7 @@ def table_three(trials: list[Trial], metric: str = "score", with_paper: bool = F
     references = [m for m in unranked_rows(trials, ABLATION_SETTINGS) if m in REFERENCES]
     rows = []
     for method in [*TABLE_III_METHODS, *references]:
-        cells = {s: outcome_cell(_values(grouped.get((method, s), []), metric)) for s in ABLATION_SETTINGS}
+        cells = {s: seeded_cell(_seed_values(grouped.get((method, s), []), metric)) for s in ABLATION_SETTINGS}
         recovered = np.array([t.recovery_time for s in perturbed for t in grouped.get((method, s), [])
                               if t.recovery_time is not None])
         cells["recovery"] = outcome_cell(recovered, flag_few=False)
@@ -156,6 +165,7 @@ def table_three(trials: list[Trial], metric: str = "score", with_paper: bool = F
     if with_paper:
         table.notes.append("(paper N): paper Table III; recovery times from its Sec. IV-D text (2.56 s with the "
                            "adaptive gate, 4.06 s without).")
+    note_seeds(table)
     note_few(table)
     return table
 
@@ -319,8 +329,8 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
             continue
         differences = {}
         for column in settings:
-            ours = {t.seed: t for t in grouped.get((OURS, column.key), [])}
-            theirs = {t.seed: t for t in grouped.get((row.key, column.key), [])}
+            ours = {t.pair: t for t in grouped.get((OURS, column.key), [])}
+            theirs = {t.pair: t for t in grouped.get((row.key, column.key), [])}
             seeds = sorted(ours.keys() & theirs.keys())
             differences[column.key] = (_values([ours[s] for s in seeds], metric)
                                        - _values([theirs[s] for s in seeds], metric))
@@ -333,7 +343,7 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
         rows.append(Row(row.key, row.label, cells, rule_above=row.rule_above, ranked=row.ranked))
     name = base.title.split(" — ")[0]
     table = Table(f"paired_{base.key}", f"{name}, paired — Ours minus each method (percentage points)", columns, rows)
-    table.notes.append("Trials matched by seed; p: two-sided sign-flip permutation test of the mean difference "
+    table.notes.append("Trials matched by training seed and bench seed; p: two-sided sign-flip permutation test of the mean difference "
                        f"(exact up to {stats.EXACT_MAX} pairs, else 20,000 random flips); no correction for the "
                        "number of comparisons.")
     if averages:
@@ -357,8 +367,8 @@ def _recovery_differences(grouped: dict, method: str, settings: list[Column]) ->
     """Ours' recovery time minus `method`'s (s) on the perturbed settings' seeds where both recovered."""
     differences = []
     for column in [c for c in settings if c.key in PERTURBED]:
-        ours = {t.seed: t.recovery_time for t in grouped.get((OURS, column.key), []) if t.recovery_time is not None}
-        theirs = {t.seed: t.recovery_time for t in grouped.get((method, column.key), [])
+        ours = {t.pair: t.recovery_time for t in grouped.get((OURS, column.key), []) if t.recovery_time is not None}
+        theirs = {t.pair: t.recovery_time for t in grouped.get((method, column.key), [])
                   if t.recovery_time is not None}
         differences += [ours[seed] - theirs[seed] for seed in sorted(ours.keys() & theirs.keys())]
     return np.array(differences)
