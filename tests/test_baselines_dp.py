@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 import torch
+import yaml
 
 import tfs_cli.methods.dp  # noqa: F401  (registers dp)
 import tfs_cli.methods.dp_tf  # noqa: F401  (registers dp_tf)
@@ -285,3 +286,18 @@ def test_the_privileged_poses_say_where_wiping_s_strip_is(sim_cfg):
     np.testing.assert_allclose(poses[2, :3], poses[0, :3] + [task.params["path"]["offset"], 0, 0], atol=1e-9)
     swiping, _, _ = start_episode(sim_cfg, "swiping", 3)
     np.testing.assert_array_equal(swiping.privileged_poses(), swiping.object_poses())
+
+
+def test_min_epochs_raises_the_steps_to_that_many_passes_over_the_training_frames(demos, tmp_path):
+    store = TrainingStore(demos[0])
+    frames = int(store.episodes["length"][store.task_episodes(["swiping"], "train")].sum())
+    store.close()
+    batch = 16
+    cfg = policy_preset(train_policy={"steps": 2, "val_every": 1000, "batch": batch, "min_epochs": 0.05})
+    expected = -(-0.05 * frames // batch)                 # ceil: the passes the floor asks for, above steps = 2
+    assert expected > 2
+    train_policy(demos[0], cfg, "dp", tmp_path / "run", ["swiping"], device="cpu")
+    config = yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
+    logged = [json.loads(line)["step"] for line in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    assert config["preset"]["train_policy"]["steps"] == logged[-1] == expected
+    assert config["meta"]["episodes"]["train_frames"] == frames

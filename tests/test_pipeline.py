@@ -138,6 +138,17 @@ def _stage(name: str, seconds: float, parallel: bool = True, needs: tuple[str, .
     return Stage(name, Command(words, print, {}), seconds, False, parallel, needs, group=group)
 
 
+def test_min_epochs_gives_a_setting_with_more_training_frames_more_steps(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = load_preset("cpu", ["train_policy.min_epochs=5"])     # 150 demos of 300 frames, 10% held out: 40.5k frames
+    by_name = {s.name: s for s in plan_stages("cpu", cfg, fake_rates(cfg))}
+    nominal, perturbed = by_name["train policy dp wiping"], by_name["train policy dp wiping_p"]
+    assert nominal.steps == -(-5 * 40500 // 64) and perturbed.steps == -(-5 * 81000 // 64)   # with its nominal demos
+    assert perturbed.estimate_s > nominal.estimate_s
+    plain = {s.name: s for s in plan_stages("cpu", load_preset("cpu"), fake_rates(cfg))}
+    assert plain["train policy dp wiping_p"].steps == plain["train policy dp wiping"].steps == 3000
+
+
 def test_the_schedule_runs_the_lowest_group_first_then_the_longest_and_honours_needs():
     stages = [_stage("collect", 10, parallel=False), _stage("wm", 100), _stage("eval", 10, needs=("wm",)),
               _stage("policy on wm", 50, needs=("wm",)), _stage("baseline", 80), _stage("bench", 20, parallel=False)]

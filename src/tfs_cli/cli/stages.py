@@ -37,6 +37,7 @@ from tfs_cli.cli.train import train_policy, train_wm
 from tfs_cli.data.manifest import MANIFEST, Manifest
 from tfs_cli.methods.registry import get_method
 from tfs_cli.sim.tasks.spec import load_task_spec
+from tfs_cli.train.budget import expected_frames, policy_steps, training_tasks
 from tfs_cli.vocabulary import EXPERT, NO_CHECKPOINT, REFERENCES, STREAMED_CONDITIONS, WRENCH
 from tfs_cli.workspace import EVAL, FIGURES, LATENTS, METRICS, MODEL, REPORT, STATE, TRIALS, Workspace
 
@@ -199,6 +200,19 @@ def wm_stage(condition: str, seed: int) -> str:
     return f"train wm ({condition})" if seed == 0 else f"train wm ({condition}, seed {seed})"
 
 
+def setting_steps(cfg: dict, rates: dict, store: Path) -> dict[str, int]:
+    """The policy training steps of each setting (`tfs_cli.train.budget`): from the store's training frames once it
+    exists, else from the frames the plan will collect."""
+    pipe, policy_cfg = cfg["pipeline"], cfg["train_policy"]
+    if policy_cfg["min_epochs"] == 0:
+        return dict.fromkeys(pipe["settings"], policy_cfg["steps"])
+    if store.exists():
+        from tfs_cli.train.policy import planned_steps
+
+        return {s: planned_steps(store, cfg, training_tasks(s)) for s in pipe["settings"]}
+    return {s: policy_steps(policy_cfg, expected_frames(training_tasks(s), pipe, rates)) for s in pipe["settings"]}
+
+
 def policy_seeds(pipe: dict, method: str) -> int:
     """How many training seeds the plan trains and benches of `method` (`pipeline.policy_seeds`; 1 for a method
     it does not name: the references, and a method without weights benches once)."""
@@ -257,10 +271,10 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             (folder / EVAL).exists(), True, (train_name,), folder))
     methods = [*pipe["methods"], *pipe["references"], *([EXPERT] if pipe["expert"] else [])]
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells
-    steps = policy_cfg["steps"]
     seeded_cells = [(m, s, seed) for m, s in cells for seed in range(policy_seeds(pipe, m))]
+    steps_of = setting_steps(cfg, rates, store)
     for method, setting, seed in [cell for cell in seeded_cells if cell[0] not in NO_CHECKPOINT]:
-        folder = ws.policy_run(method, setting, seed)
+        folder, steps = ws.policy_run(method, setting, seed), steps_of[setting]
         condition = None
         if method in REFERENCES:             # fitted from the demos without gradient steps
             estimate, done, needs = fixed["job_start_s"] + fixed["reference_s"], (folder / MODEL).exists(), ()

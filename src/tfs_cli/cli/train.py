@@ -175,8 +175,9 @@ def train_policy(
     overrides: Overrides = None,
 ) -> None:
     from tfs_cli.methods.registry import get_method
+    from tfs_cli.train.budget import training_tasks
+    from tfs_cli.train.policy import planned_steps
     from tfs_cli.train.policy import train_policy as run_training
-    from tfs_cli.train.policy import training_tasks
 
     if method == ZERO:
         Console(soft_wrap=True).print("zero needs no training: `tfs bench --methods zero` runs it without a run folder")
@@ -195,9 +196,9 @@ def train_policy(
     device = _init_distributed(device)
     store = _store(data, out)
     wm_folder = wm or (WORKSPACE.wm_run(spec.wm_condition) if spec.wm_condition else None)
-    with LossBar(method, cfg["train_policy"]["steps"], "action error", "val_action_error") as on_step:
-        final, _ = run_training(store, cfg, method, out, training_tasks(task) if task else None, wm_folder, resume,
-                                on_step, device, vision_weights)
+    tasks = training_tasks(task) if task else None
+    with LossBar(method, planned_steps(store, cfg, tasks), "action error", "val_action_error") as on_step:
+        final, _ = run_training(store, cfg, method, out, tasks, wm_folder, resume, on_step, device, vision_weights)
     Console().print(f"wrote {out}: validation " + ", ".join(f"{k} {v:.4f}" for k, v in final.items()))
 
 

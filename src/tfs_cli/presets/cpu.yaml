@@ -89,7 +89,8 @@ policy:                    # the policies (methods/tacforesight and the baseline
   flow_steps: 10           # Euler steps of the flow ODE at inference
   time_law: beta           # flow-matching time law: beta (favours the noisy end) or uniform
 train_policy:
-  steps: 3000
+  steps: 3000              # at least; more where they would give fewer than min_epochs passes (train/budget.py)
+  min_epochs: 0.0          # passes over the setting's training frames the steps must give at least (0: steps alone)
   batch: 64
   lr: 0.0003
   warmup: 200

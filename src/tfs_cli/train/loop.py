@@ -116,11 +116,12 @@ def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor,
             ema.update_parameters(model)
         parts["lr"] = scheduler.get_last_lr()[0]
         done = step + 1
-        if done % cfg["val_every"] == 0 or done == cfg["steps"]:
+        validated = done % cfg["val_every"] == 0 or done == cfg["steps"]
+        if validated:
             parts.update({f"val_{k}": v for k, v in validate().items()})
             model.train()
             run.save(model, optimizer, scheduler, done, config, ema)
-        if done % 10 == 0 or "val_mse" in parts:
+        if done % 10 == 0 or validated:            # every checkpoint's step is logged: the pipeline reads the last
             run.log({"step": done, **parts})
         if on_step is not None:
             on_step(done, parts)

@@ -20,6 +20,7 @@ from tfs_cli.methods.registry import get_method
 from tfs_cli.metrics import action_error
 from tfs_cli.nets.normalize import compute_stats
 from tfs_cli.train.blocks import read_rows
+from tfs_cli.train.budget import policy_steps
 from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
@@ -27,10 +28,17 @@ from tfs_cli.vocabulary import PRIVILEGED
 from tfs_cli.workspace import CONFIG, ENCODER, MODEL, VISION, WM, Workspace
 
 
-def training_tasks(setting: str) -> list[str]:
-    """The task settings a policy for `setting` trains on: perturbation settings add their
-    nominal task (nominal plus recovery demonstrations, as in the paper)."""
-    return [setting, setting.removesuffix("_p")] if setting.endswith("_p") else [setting]
+def planned_steps(store_path: Path, preset: dict, tasks: list[str] | None) -> int:
+    """The steps a policy of `tasks` trains on this store (`tfs_cli.train.budget.policy_steps`)."""
+    store = TrainingStore(store_path)
+    try:
+        return policy_steps(preset["train_policy"], training_frames(store, tasks))
+    finally:
+        store.close()
+
+
+def training_frames(store: TrainingStore, tasks: list[str] | None) -> int:
+    return int(store.episodes["length"][episode_split(store, tasks)[0]].sum())
 
 
 def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] | None, wm_folder: Path | None,
@@ -114,16 +122,18 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
                  wm_folder: Path | None = None, resume: bool = False, on_step=None, device: str = "auto",
                  vision_weights: str | None = None) -> tuple[dict, torch.nn.Module]:
     """Train (or resume) one policy run; returns the final validation metrics and the EMA model."""
-    cfg = preset["train_policy"]
-    torch.manual_seed(cfg["seed"])
     rank, _ = rank_and_world()
     meta = prepare_meta(store_path, preset, method, tasks, wm_folder, vision_weights, out)
     store = TrainingStore(store_path)
     if "latents_file" in meta:
         store.attach(meta["latents"], Path(meta["latents_file"]))
     train_episodes, valid_episodes = episode_split(store, tasks)
+    frames = training_frames(store, tasks)
+    cfg = preset["train_policy"] | {"steps": policy_steps(preset["train_policy"], frames)}
+    preset = preset | {"train_policy": cfg}                   # the run's config records the steps it trains
+    torch.manual_seed(cfg["seed"])
     meta["stats"] = episode_stats(store, train_episodes, preset["policy"])
-    meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes)}
+    meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes), "train_frames": frames}
     model = get_method(method).build(preset, meta)
     try:
         budget = cfg["memory_gb"]
