@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from tfs_cli.cli import calibration, schedule
-from tfs_cli.cli.calibration import load_or_calibrate, training_jobs
+from tfs_cli.cli.calibration import calibration_key, load_or_calibrate, training_jobs
 from tfs_cli.cli.stages import Command, Stage, measured_times, plan_stages, record_stage_time
 from tfs_cli.config import load_preset
 from tfs_cli.data.manifest import EpisodeEntry, Manifest, episode_name
@@ -281,6 +281,13 @@ def test_a_plan_without_policies_trains_and_reports_the_world_models_only(tmp_pa
     assert not any("(state" in n or "(rgb" in n for n in names)
     report = plan_stages(str(example), cfg, fake_rates(cfg))[-1].command.arguments
     assert report["results"] == [] and len(report["wm_eval"]) == 6
+
+
+def test_the_calibration_key_ignores_how_long_runs_train_and_not_what_a_step_costs():
+    key = calibration_key(load_preset("cpu"))
+    assert calibration_key(load_preset("cpu", ["train_policy.steps=10000", "train_policy.min_epochs=3",
+                                               "train_wm.steps=9000"])) == key
+    assert calibration_key(load_preset("cpu", ["train_policy.batch=32"])) != key
 
 
 def test_the_calibration_tells_cpu_generations_of_one_name_apart(tmp_path):

@@ -34,6 +34,7 @@ from tfs_cli.vocabulary import REFERENCES, WRENCH
 
 CALIBRATION = "pipeline_calibration.json"
 SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
+LENGTHS = ("steps", "min_epochs", "warmup", "val_every", "seed")   # how long a run trains: no rate depends on them
 VERSION = 6                 # of what the calibration measures: another version measures again
 STEPS, WARMUP = 6, 2        # timed and untimed training steps per job (its rate: the median)
 EPISODE_SEEDS = 3           # expert episodes per task
@@ -63,7 +64,9 @@ def calibration_key(cfg: dict) -> str:
 
     import tfs_cli
 
-    facts = {"version": VERSION, "preset": {k: cfg[k] for k in SECTIONS}, "jobs": training_jobs(cfg["pipeline"]),
+    preset = {k: {name: v for name, v in cfg[k].items() if not (k.startswith("train_") and name in LENGTHS)}
+              for k in SECTIONS}
+    facts = {"version": VERSION, "preset": preset, "jobs": training_jobs(cfg["pipeline"]),
              "machine": [platform.machine(), platform.processor(),
              os.cpu_count(), _cpu_model()], "torch": torch.__version__, "tfs": tfs_cli.__version__}
     return "sha256:" + hashlib.sha256(json.dumps(facts, sort_keys=True, default=str).encode()).hexdigest()
