@@ -145,7 +145,7 @@ def test_min_epochs_gives_a_setting_with_more_training_frames_more_steps(tmp_pat
     nominal, perturbed = by_name["train policy dp wiping"], by_name["train policy dp wiping_p"]
     assert nominal.steps == -(-5 * 40500 // 64) and perturbed.steps == -(-5 * 81000 // 64)   # with its nominal demos
     assert perturbed.estimate_s > nominal.estimate_s
-    plain = {s.name: s for s in plan_stages("cpu", load_preset("cpu"), fake_rates(cfg))}
+    plain = {s.name: s for s in plan_stages("cpu", load_preset("cpu", ["train_policy.min_epochs=0"]), fake_rates(cfg))}
     assert plain["train policy dp wiping_p"].steps == plain["train policy dp wiping"].steps == 3000
 
 

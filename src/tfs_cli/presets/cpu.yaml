@@ -90,7 +90,9 @@ policy:                    # the policies (methods/tacforesight and the baseline
   time_law: beta           # flow-matching time law: beta (favours the noisy end) or uniform
 train_policy:
   steps: 3000              # at least; more where they would give fewer than min_epochs passes (train/budget.py)
-  min_epochs: 0.0          # passes over the setting's training frames the steps must give at least (0: steps alone)
+  min_epochs: 3.5          # passes over the setting's training frames the steps must give at least (0: steps
+                           # alone): Adjustment 5.5k steps, Adjustment-P 11.5k, Wiping-P 6.0k, Swiping-P 5.2k
+                           # (docs/benchmark.md#the-cpu-protocol)
   batch: 64
   lr: 0.0003
   warmup: 200

@@ -40,6 +40,7 @@ policy:
     step_embed: 16
 train_policy:
   steps: 200
+  min_epochs: 0.0          # the steps alone (cpu's floor would train the tests' few demos for hundreds of steps)
   batch: 32
   lr: 0.002
   warmup: 10
