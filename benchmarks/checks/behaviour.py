@@ -9,7 +9,9 @@ and bench the expert, DP and TacForeSight on 2 Swiping trials. The fingerprint h
 of every store array and attribute, of the world model's latents (its run folder's latents.h5),
 the training metrics and the trial records, all without wall-clock fields (times, latencies,
 versions). Re-recorded on 12-18 when the latents moved out of the store (issue 22): their z and
-zhat digests equal the ones the store held before, and nothing else changed. About two minutes on one core.
+zhat digests equal the ones the store held before, and nothing else changed. Re-recorded on 12-25 (stop 41)
+for two intended additions only: each record's `train_seed` and the policies' final-step metrics line (the
+trainer now logs every checkpoint's step); every other digest unchanged. About two minutes on one core.
 """
 
 from __future__ import annotations

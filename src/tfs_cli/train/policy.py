@@ -122,6 +122,7 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
                  wm_folder: Path | None = None, resume: bool = False, on_step=None, device: str = "auto",
                  vision_weights: str | None = None) -> tuple[dict, torch.nn.Module]:
     """Train (or resume) one policy run; returns the final validation metrics and the EMA model."""
+    torch.manual_seed(preset["train_policy"]["seed"])
     rank, _ = rank_and_world()
     meta = prepare_meta(store_path, preset, method, tasks, wm_folder, vision_weights, out)
     store = TrainingStore(store_path)
@@ -131,7 +132,6 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     frames = training_frames(store, tasks)
     cfg = preset["train_policy"] | {"steps": policy_steps(preset["train_policy"], frames)}
     preset = preset | {"train_policy": cfg}                   # the run's config records the steps it trains
-    torch.manual_seed(cfg["seed"])
     meta["stats"] = episode_stats(store, train_episodes, preset["policy"])
     meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes), "train_frames": frames}
     model = get_method(method).build(preset, meta)
