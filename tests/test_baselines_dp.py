@@ -301,3 +301,33 @@ def test_min_epochs_raises_the_steps_to_that_many_passes_over_the_training_frame
     logged = [json.loads(line)["step"] for line in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
     assert config["preset"]["train_policy"]["steps"] == logged[-1] == expected
     assert config["meta"]["episodes"]["train_frames"] == frames
+
+
+def test_the_pose_probe_teaches_the_camera_where_the_reader_is(demos, tmp_path):
+    """With policy.vision.pose_weight the camera encoder's features come to predict the reader's position relative
+    to the TCP on held-out frames (far better than at step 1), its action loss still falls, the probe is saved
+    and loaded with the run but the runtime reads no labels; a policy without a camera to train refuses it."""
+    import shutil
+
+    from tfs_cli.errors import TfsError
+
+    store = tmp_path / "store.h5"
+    shutil.copy(demos[0], store)
+    probe = {"pose_weight": 1.0}
+
+    def run(steps: int, name: str, method: str = "dp") -> tuple[dict, list[dict]]:
+        cfg = policy_preset(train_policy={"steps": steps, "batch": 16, "val_every": steps})
+        cfg["policy"]["vision"].update(probe)
+        metrics, _ = train_policy(store, cfg, method, tmp_path / name, tasks=["swiping"])
+        logged = [json.loads(line) for line in (tmp_path / name / "metrics.jsonl").read_text().splitlines()]
+        return metrics, [row for row in logged if "pose" in row]
+
+    first, _ = run(1, "step1")
+    trained, logged = run(300, "trained")
+    assert trained["pose_mm"] < 0.5 * first["pose_mm"]
+    assert np.mean([r["pose"] for r in logged[-10:]]) < 0.5 * np.mean([r["pose"] for r in logged[:10]])
+    policy = load_policy(tmp_path / "trained")
+    assert policy.model.pose_probe is not None and policy.model.spec.poses
+    assert "pose_targets" not in policy.model.spec.frame_streams()
+    with pytest.raises(TfsError, match="pose_weight=0"):
+        run(1, "privileged", "privileged")

@@ -328,7 +328,7 @@ def test_pose_targets_are_in_the_tcp_frame():
     import mujoco
 
     from tfs_cli.sim.spatial import rotation_matrix
-    from tfs_cli.train.vision import pose_targets
+    from tfs_cli.train.features import pose_targets
 
     tcp_rot = rotation_matrix(np.array([0.4, -0.3, 1.1]))
     tcp = np.array([0.4, -0.1, 0.3])

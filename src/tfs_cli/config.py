@@ -31,6 +31,7 @@ MAY_BE_ZERO = frozenset({
     "sim.tactile.latency_frames", "sim.tactile.noise",
     "wm.offset",
     "train_wm.warmup", "train_wm.weight_decay", "train_wm.lambda_dyn", "train_wm.lambda_sig",
+    "policy.vision.pose_weight",
     "train_policy.warmup", "train_policy.weight_decay", "train_policy.ema", "train_policy.min_epochs",
     "train_vision.warmup", "train_vision.weight_decay", "train_vision.reconstruction_weight", "train_vision.pose_weight",
     "bench.seed_base",

@@ -20,6 +20,8 @@ frame (the end repeats the last action). Batch keys and shapes:
                                  or of frame t, the chunk's first (“chunk”: targets anchored where
                                  the policy observed, so a chunk executes as a trajectory)
   future_wrench (B, 4·F, 6)      the wrench of frames t+1 … t+F, clamped (training labels only)
+  pose_targets, pose_present     (B, 9·objects) float32 each: frame t's object poses in its TCP's frame and
+                                 which channels hold an object (training labels only, `poses`)
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from tfs_cli.errors import TfsError
 ACTION_DIM = 7              # the dataset's action: position delta (3), rotation vector (3), gripper width
 POSES_KEY = "features/privileged/poses"   # the privileged row's cached poses (tfs_cli.train.features)
 POSE_OBJECTS = 3            # their slots: the most a setting has (Adjustment: rack, tube, fixture; Wiping: vase, tool, strip)
+POSE_CHANNELS = 9           # a slot's pose label in the TCP's frame: position (3), the rotation's first two columns (6)
 ACTION_FRAMES = ("step", "chunk")
 
 
@@ -57,6 +60,7 @@ class InputSpec:
     horizon: int = 0          # H, latent history length (with `latents`)
     actions: int = 0          # L, chunk length
     future_wrench: int = 0    # frames t+1 … of 120 Hz wrench after t (training labels only)
+    poses: bool = False       # the objects' poses in the TCP's frame at t (training labels only: pose_targets, pose_present)
     action_frame: str = "step"  # the TCP each chunk action is relative to (ACTION_FRAMES)
 
     def frame_streams(self) -> dict[str, tuple[str, int]]:

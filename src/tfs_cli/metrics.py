@@ -63,3 +63,16 @@ def action_error(model, sampler, batches: int, size: int, device: torch.device, 
         errors.append((norm.action(predicted) - norm.action(batch["action"])).abs().mean().item())
         losses.append(model.loss(batch, torch.Generator().manual_seed(seed + k))[0].item())
     return {"action_error": float(np.mean(errors)), "loss": float(np.mean(losses))}
+
+
+@torch.no_grad()
+def pose_error(model, sampler, batches: int, size: int, device: torch.device) -> float:
+    """Mean position error (mm) of a `ChunkPolicy`'s pose probe (`nets.poses`) on the current frames of fixed
+    batches of a `PolicySampler`, its camera encoder in eval mode (the centre crop the policy acts on)."""
+    model.eval()
+    encoder, errors = model.camera_encoder(), []
+    for k in range(batches):
+        batch = {n: v.to(device) for n, v in sampler.batch(k, size).items()}
+        errors.append(model.pose_probe.position_error_mm(encoder(batch["rgb"][:, -1]), batch["pose_targets"],
+                                                        batch["pose_present"]))
+    return float(np.nanmean(errors))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from tfs_cli.checkpoints import load_weights, load_wm, read_config
 from tfs_cli.errors import TfsError
-from tfs_cli.methods.registry import get_method
+from tfs_cli.methods.registry import build_policy, get_method
 from tfs_cli.runtime.chunk import ChunkRuntime
 from tfs_cli.vocabulary import REFERENCES
 from tfs_cli.workspace import CONFIG, ENCODER, MODEL, VISION, WM
@@ -23,7 +23,7 @@ def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = 
 
         return load_reference(config["model"], folder)
     method, preset, meta = get_method(config["model"]), config["preset"], config["meta"]
-    model = method.build(preset, meta)
+    model = build_policy(config["model"], preset, meta)
     load_weights(model, folder)
     model.to(device)
     wm = vision = None

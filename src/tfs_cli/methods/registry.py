@@ -42,6 +42,16 @@ def get_method(name: str) -> Method:
     return METHODS[name]
 
 
+def build_policy(name: str, preset: dict, meta: dict) -> ChunkPolicy:
+    """Method `name`'s network for a run's preset and meta, with the camera encoder's pose probe when
+    `policy.vision.pose_weight` is above 0 (a run recorded before the key existed has none)."""
+    model = get_method(name).build(preset, meta)
+    weight = preset["policy"]["vision"].get("pose_weight", 0.0)
+    if weight > 0:
+        model.add_pose_probe(weight)
+    return model
+
+
 def vision_args(meta: dict) -> dict:
     """The vision keyword arguments of a model from a run's meta: the store key and width of a frozen
     encoder's cached features ("" and 0: the model trains the preset's encoder), the weights file."""

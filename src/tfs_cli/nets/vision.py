@@ -62,6 +62,7 @@ class VisionEncoder(nn.Module):
         super().__init__()
         self.name, self.net, self.out_dim, self.crop, self.image_size, self.frozen = (
             name, net, out_dim, crop, image_size, frozen)
+        self.keep, self.kept = False, None   # keep: hold the last train-mode output in `kept` (nets.poses)
         mean, std = torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1), torch.tensor(IMAGENET_STD).view(1, 3, 1, 1)
         self.register_buffer("scale", 1.0 / (255.0 * std), persistent=False)     # (v / 255 - mean) / std, fused
         self.register_buffer("shift", -mean / std, persistent=False)
@@ -74,7 +75,10 @@ class VisionEncoder(nn.Module):
 
     def forward(self, rgb: torch.Tensor) -> torch.Tensor:
         with torch.set_grad_enabled(torch.is_grad_enabled() and not self.frozen):
-            return self.net(self.pixels(rgb))
+            features = self.net(self.pixels(rgb))
+        if self.keep and self.training:
+            self.kept = features             # what an auxiliary objective reads after the policy's forward
+        return features
 
     def pixels(self, rgb: torch.Tensor) -> torch.Tensor:
         """uint8 (B, H, W, 3) → the network's normalised float input (B, 3, h, w)."""

@@ -11,8 +11,11 @@ import numpy as np
 import torch
 
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.inputs import POSE_OBJECTS, POSES_KEY
+from tfs_cli.inputs import POSE_CHANNELS, POSE_OBJECTS, POSES_KEY
 from tfs_cli.nets.vision import VisionEncoder
+from tfs_cli.sim.actions import tcp_pose
+
+POSITION_FLOOR, ROTATION_FLOOR = 1e-3, 1e-2   # m, and rotation-matrix units: the std below which a channel is not a label
 
 
 def _open(store_path: Path, mode: str) -> h5py.File:
@@ -109,3 +112,34 @@ def cache_object_poses(store_path: Path) -> None:
         if name in group:
             del group[name]
         group.move(f"{name}.tmp", name)
+
+
+def pose_targets(poses: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Privileged poses (N, 7·POSE_OBJECTS) and proprio states (N, 17) → each slot's position (m) and rotation
+    columns in the TCP's frame, (N, 9·POSE_OBJECTS) float32, and whether each channel's slot is present (a zero
+    quaternion marks an unused one), same shape, bool."""
+    import mujoco
+
+    tcp, rot = tcp_pose(state)
+    slots = poses.reshape(len(poses), POSE_OBJECTS, 7).astype(float)
+    present = np.abs(slots[..., 3:]).sum(-1) > 0
+    mats = np.zeros((len(poses), POSE_OBJECTS, 9))
+    for (i, k) in zip(*np.nonzero(present), strict=True):
+        mujoco.mju_quat2Mat(mats[i, k], slots[i, k, 3:] / np.linalg.norm(slots[i, k, 3:]))
+    local = np.swapaxes(rot, -1, -2)[:, None]                                  # R_tcpᵀ, (N, 1, 3, 3)
+    position = (local @ (slots[..., :3] - tcp[:, None])[..., None])[..., 0]
+    columns = (local @ mats.reshape(-1, POSE_OBJECTS, 3, 3))[..., :2].swapaxes(-1, -2).reshape(len(poses), POSE_OBJECTS, 6)
+    targets = np.concatenate([position, columns], -1) * present[..., None]
+    return targets.reshape(len(poses), -1).astype(np.float32), np.repeat(present, POSE_CHANNELS, axis=1)
+
+
+def label_statistics(targets: np.ndarray, present: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pose labels (N, C) and their present mask → per channel the mean and std over the present rows, and
+    whether it is learnt (float 0/1): a channel that varies less than its floor (a held tool's pose in the hand)
+    is not, so its jitter is not learnt at unit scale; its std is then 1."""
+    counts = present.sum(0)
+    mean = np.where(counts > 0, (targets * present).sum(0) / np.maximum(counts, 1), 0.0)
+    std = np.sqrt(np.where(counts > 0, ((targets - mean) ** 2 * present).sum(0) / np.maximum(counts, 1), 0.0))
+    floor = np.tile(np.r_[np.full(3, POSITION_FLOOR), np.full(6, ROTATION_FLOOR)], POSE_OBJECTS)
+    learnt = std > floor
+    return mean.astype(np.float32), np.where(learnt, std, 1.0).astype(np.float32), learnt.astype(np.float32)

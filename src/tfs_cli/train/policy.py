@@ -15,12 +15,13 @@ from tfs_cli.atomic import atomic_path
 from tfs_cli.checkpoints import Run, load_wm
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.errors import TfsError
-from tfs_cli.inputs import action_frame
-from tfs_cli.methods.registry import get_method
-from tfs_cli.metrics import action_error
+from tfs_cli.inputs import POSES_KEY, action_frame
+from tfs_cli.methods.registry import build_policy, get_method
+from tfs_cli.metrics import action_error, pose_error
 from tfs_cli.nets.normalize import compute_stats
 from tfs_cli.train.blocks import read_rows
 from tfs_cli.train.budget import policy_steps
+from tfs_cli.train.features import cache_object_poses, cache_vision_features, has_features, label_statistics
 from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
@@ -64,14 +65,12 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
                 with atomic_path(out / WM / name) as tmp:
                     shutil.copyfile(wm_folder / name, tmp)
     vision = preset["policy"]["vision"]
-    if method == PRIVILEGED:
-        from tfs_cli.train.features import POSES_KEY, cache_object_poses, has_features
-
+    if method == PRIVILEGED or vision.get("pose_weight", 0.0) > 0:      # true poses: the input, or the probe's labels
         rank_zero_first(lambda: has_features(store_path, POSES_KEY.removeprefix("features/"))
                         or cache_object_poses(store_path))
-    elif vision["name"] == "spatial_ae":
+    frozen = "" if method == PRIVILEGED else vision["name"]            # the privileged row reads no camera
+    if frozen == "spatial_ae":
         from tfs_cli.nets.vision import make_vision_encoder
-        from tfs_cli.train.features import cache_vision_features, has_features
         from tfs_cli.train.vision import encoder_name
 
         weights = Path(vision_weights) if vision_weights else Workspace().vision_run() / ENCODER
@@ -82,9 +81,8 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
         if rank_and_world()[0] == 0:             # the run keeps its copy: it stays self-contained
             with atomic_path(out / VISION / ENCODER) as tmp:
                 shutil.copyfile(weights, tmp)
-    elif vision["name"] == "dinov2_small":
+    elif frozen == "dinov2_small":
         from tfs_cli.nets.vision import make_vision_encoder
-        from tfs_cli.train.features import cache_vision_features, has_features
 
         key, encoder = "features/vision/dinov2_small", make_vision_encoder(vision, vision_weights)
         rank_zero_first(lambda: has_features(store_path, key) or cache_vision_features(store_path, encoder,
@@ -134,7 +132,7 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     preset = preset | {"train_policy": cfg}                   # the run's config records the steps it trains
     meta["stats"] = episode_stats(store, train_episodes, preset["policy"])
     meta["episodes"] = {"train": len(train_episodes), "valid": len(valid_episodes), "train_frames": frames}
-    model = get_method(method).build(preset, meta)
+    model = build_policy(method, preset, meta)
     try:
         budget = cfg["memory_gb"]
         train_windows = PolicySampler(store, train_episodes, model.spec, cfg["seed"] + 7919 * rank, budget, cfg["batch"])
@@ -144,6 +142,8 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
         raise TfsError(f"{store_path} lacks {exc.args[0]}: collect with RGB or rebuild the store") from None
     if not (resume and Run(out).exists):       # a fresh run (`--resume` with nothing to resume included) fits them
         model.fit_data(train_windows)
+        if model.pose_probe is not None:
+            model.pose_probe.fit(*label_statistics(train_windows.data["pose_targets"], train_windows.data["pose_present"]))
     dev = pick_device(device)
     model.to(dev)
     ema = make_ema(model, cfg["ema"])
@@ -154,10 +154,13 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
         batch = {n: v.to(dev) for n, v in train_windows.batch(step, cfg["batch"]).items()}
         seed = cfg["seed"] * 1_000_003 + step
         torch.manual_seed(seed)                # augmentation draws from the global stream: a function of the step
-        return model.loss(batch, torch.Generator(device=dev).manual_seed(seed))
+        return model.training_loss(batch, torch.Generator(device=dev).manual_seed(seed))
 
     def validate() -> dict:
-        return action_error(ema.module, valid_windows, cfg["val_batches"], cfg["batch"], dev, 4242)
+        metrics = action_error(ema.module, valid_windows, cfg["val_batches"], cfg["batch"], dev, 4242)
+        if ema.module.pose_probe is not None:
+            metrics["pose_mm"] = pose_error(ema.module, valid_windows, cfg["val_batches"], cfg["batch"], dev)
+        return metrics
 
     try:                                   # the samplers read the store's next blocks above the memory budget
         train(model, step_loss, validate, cfg, Run(out), config, resume, dev, on_step, ema)

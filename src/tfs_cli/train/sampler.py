@@ -1,6 +1,6 @@
 """Policy training samples from the training store, shaped as the input contract (`tfs_cli.inputs`)
 says: histories, world-model latents, the action chunk to predict (anchored at its first frame with
-`action_frame` "chunk") and future wrench labels."""
+`action_frame` "chunk"), future wrench labels and the objects' poses in the TCP's frame."""
 
 from __future__ import annotations
 
@@ -8,9 +8,10 @@ import numpy as np
 import torch
 
 from tfs_cli.data.store import TrainingStore
-from tfs_cli.inputs import InputSpec, batch_layout, causal_wrench, chunk_rows, history_rows
+from tfs_cli.inputs import POSES_KEY, InputSpec, batch_layout, causal_wrench, chunk_rows, history_rows
 from tfs_cli.sim.actions import relative_actions, rotation_from_6d, tcp_pose
 from tfs_cli.train.blocks import BlockSampler, EpisodeBlocks, read_rows
+from tfs_cli.train.features import pose_targets
 
 
 class PolicySampler(BlockSampler):
@@ -34,6 +35,8 @@ class PolicySampler(BlockSampler):
             self.keys["action"] = "frames/action"
         if spec.future_wrench:
             self.keys["future_wrench"] = "frames/obs/wrench"
+        if spec.poses:
+            self.keys.update(poses=POSES_KEY, pose_state="frames/obs/state")
         for key in self.keys.values():
             if key not in store:
                 raise KeyError(key)
@@ -55,6 +58,9 @@ class PolicySampler(BlockSampler):
             self.data[name] = read_rows(store.dataset(key), rows)
             if key == "frames/obs/wrench":
                 self.data[name] = causal_wrench(self.data[name], self.first)
+        if "poses" in self.data:
+            self.data["pose_targets"], self.data["pose_present"] = pose_targets(self.data.pop("poses"),
+                                                                                self.data.pop("pose_state"))
 
     def rows_batch(self, rows: np.ndarray) -> dict[str, torch.Tensor]:
         """The samples at local frame `rows` (B,)."""
@@ -70,6 +76,9 @@ class PolicySampler(BlockSampler):
         if "future_wrench" in self.data:
             ahead = chunk_rows(rows + 1, self.last[rows], self.spec.future_wrench)
             out["future_wrench"] = self.data["future_wrench"][ahead]
+        if "pose_targets" in self.data:
+            out["pose_targets"] = self.data["pose_targets"][rows]
+            out["pose_present"] = self.data["pose_present"][rows].astype(np.float32)
         return {k: torch.from_numpy(np.ascontiguousarray(batch_layout(k, v))) for k, v in out.items()}
 
     def batch(self, index: int, size: int) -> dict[str, torch.Tensor]:

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from tfs_cli.inputs import ACTION_DIM, InputSpec
-from tfs_cli.methods.registry import get_method
+from tfs_cli.inputs import ACTION_DIM, POSE_CHANNELS, POSE_OBJECTS, InputSpec
+from tfs_cli.methods.registry import build_policy, get_method
 from tfs_cli.nets.wm import TacForceWM
 from tfs_cli.vocabulary import STREAMED_CONDITIONS
 
@@ -66,6 +66,9 @@ def policy_batch(spec: InputSpec, preset: dict, size: int, rng: np.random.Genera
         batch["rgb"] = torch.from_numpy(rng.integers(0, 255, (size, spec.rgb, side, side, 3), dtype=np.uint8))
     if spec.vision:
         batch["vision"] = _normal(rng, (size, spec.vision_frames, frozen_width(preset["policy"]["vision"])))
+    if spec.poses:
+        batch["pose_targets"] = _normal(rng, (size, POSE_CHANNELS * POSE_OBJECTS))
+        batch["pose_present"] = torch.ones(size, POSE_CHANNELS * POSE_OBJECTS)
     return batch
 
 
@@ -104,7 +107,7 @@ def wm_run(preset: dict, condition: str, shared: bool = False) -> SyntheticRun:
 
 
 def policy_run(preset: dict, method: str) -> SyntheticRun:
-    model = get_method(method).build(preset, fake_meta(preset, method))
+    model = build_policy(method, preset, fake_meta(preset, method))
     cfg = preset["train_policy"]
     size = cfg["batch"]
     batch = policy_batch(model.spec, preset, size, np.random.default_rng(0))
@@ -115,7 +118,7 @@ def policy_run(preset: dict, method: str) -> SyntheticRun:
                 model.sample(batch)
                 model.loss(batch)
 
-    return SyntheticRun(model, lambda: model.loss(batch, torch.Generator().manual_seed(0)), validation, size)
+    return SyntheticRun(model, lambda: model.training_loss(batch, torch.Generator().manual_seed(0)), validation, size)
 
 
 def synthetic_run(preset: dict, job: str) -> SyntheticRun:

@@ -32,36 +32,12 @@ from tfs_cli.atomic import atomic_path
 from tfs_cli.checkpoints import Run
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.errors import TfsError
-from tfs_cli.inputs import POSE_OBJECTS
+from tfs_cli.inputs import POSE_CHANNELS, POSE_OBJECTS
 from tfs_cli.nets.vision import VisionEncoder, make_vision_encoder
-from tfs_cli.sim.actions import tcp_pose
 from tfs_cli.train.loop import pick_device, train
 from tfs_cli.workspace import ENCODER
 
 READ_BLOCK = 4096                # frames decompressed per sequential read of the store's RGB
-
-
-POSE_CHANNELS = 9                # per object slot: position (3) and the rotation's first two columns (6), TCP frame
-POSITION_FLOOR, ROTATION_FLOOR = 1e-3, 1e-2   # m, and rotation-matrix units: the std below which a channel is not a label
-
-
-def pose_targets(poses: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Privileged poses (N, 7·POSE_OBJECTS) and proprio states (N, 17) → each slot's position (m) and rotation
-    columns in the TCP's frame, (N, 9·POSE_OBJECTS) float32, and whether each channel's slot is present (a zero
-    quaternion marks an unused one), same shape, bool."""
-    import mujoco
-
-    tcp, rot = tcp_pose(state)
-    slots = poses.reshape(len(poses), POSE_OBJECTS, 7).astype(float)
-    present = np.abs(slots[..., 3:]).sum(-1) > 0
-    mats = np.zeros((len(poses), POSE_OBJECTS, 9))
-    for (i, k) in zip(*np.nonzero(present), strict=True):
-        mujoco.mju_quat2Mat(mats[i, k], slots[i, k, 3:] / np.linalg.norm(slots[i, k, 3:]))
-    local = np.swapaxes(rot, -1, -2)[:, None]                                  # R_tcpᵀ, (N, 1, 3, 3)
-    position = (local @ (slots[..., :3] - tcp[:, None])[..., None])[..., 0]
-    columns = (local @ mats.reshape(-1, POSE_OBJECTS, 3, 3))[..., :2].swapaxes(-1, -2).reshape(len(poses), POSE_OBJECTS, 6)
-    targets = np.concatenate([position, columns], -1) * present[..., None]
-    return targets.reshape(len(poses), -1).astype(np.float32), np.repeat(present, POSE_CHANNELS, axis=1)
 
 
 class SpatialAutoencoder(nn.Module):
@@ -178,20 +154,14 @@ def train_vision(store_path: Path, preset: dict, out: Path, resume: bool = False
 def _pose_labels(store_path: Path, train_rows: np.ndarray, valid_rows: np.ndarray, train_states: np.ndarray,
                  valid_states: np.ndarray) -> dict:
     """{"train"/"valid": (standardised targets, present mask), "mean", "std"}: the pose targets of the picked
-    rows, standardised by the training rows' statistics; a channel that varies less than its floor (a held tool's
-    pose in the hand) is masked out, so its jitter is not learnt at unit scale."""
-    from tfs_cli.train.features import object_poses
+    rows, standardised by the training rows' statistics (`label_statistics`: a channel that does not vary is
+    masked out)."""
+    from tfs_cli.train.features import label_statistics, object_poses, pose_targets
 
     poses = object_poses(store_path)
     raw = {"train": pose_targets(poses[train_rows], train_states), "valid": pose_targets(poses[valid_rows], valid_states)}
-    targets, present = raw["train"]
-    counts = present.sum(0)
-    mean = np.where(counts > 0, (targets * present).sum(0) / np.maximum(counts, 1), 0.0)
-    std = np.sqrt(np.where(counts > 0, ((targets - mean) ** 2 * present).sum(0) / np.maximum(counts, 1), 0.0))
-    floor = np.tile(np.r_[np.full(3, POSITION_FLOOR), np.full(6, ROTATION_FLOOR)], POSE_OBJECTS)
-    varies = std > floor
-    std = np.where(varies, std, 1.0)
-    labels = {split: (((t - mean) / std).astype(np.float32), (p & varies).astype(np.float32))
+    mean, std, learnt = label_statistics(*raw["train"])
+    labels = {split: (((t - mean) / std).astype(np.float32), (p * learnt).astype(np.float32))
               for split, (t, p) in raw.items()}
     return {**labels, "mean": mean, "std": std, "raw_valid": raw["valid"][0]}
 
