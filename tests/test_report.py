@@ -84,9 +84,28 @@ def test_bootstrap_contains_the_mean_and_shrinks_with_n():
 def test_sign_flip_test():
     rng = np.random.default_rng(1)
     assert stats.sign_flip_p(np.zeros(20)) == 1.0                       # identical methods
-    assert stats.sign_flip_p(0.3 + 0.05 * rng.standard_normal(20)) < 0.001   # clearly better (Monte Carlo)
+    assert stats.sign_flip_p(0.3 + 0.05 * rng.standard_normal(20)) == pytest.approx(2 / 2 ** 20)   # exact
     assert stats.sign_flip_p(np.ones(10)) == pytest.approx(2 / 2 ** 10)    # exact enumeration
     assert stats.sign_flip_p(rng.standard_normal(30)) > 0.05
+    assert stats.sign_flip_p(0.3 + 0.05 * rng.standard_normal(30)) < 0.001   # Monte Carlo: its floor is 1/20001
+
+
+def test_the_exact_sign_flip_counts_every_pattern_and_ignores_zero_pairs():
+    """Up to 25 non-zero pairs the p-value is the exact share of sign patterns (here checked against all 2^14
+    enumerated directly, on scores in steps of 0.025, so many patterns tie the observed sum); zero differences
+    (a trial both methods scored the same) change nothing; above 25 the Monte Carlo estimate lies within a few of
+    its standard errors of the exact value."""
+    rng = np.random.default_rng(3)
+    d = rng.integers(-8, 12, 14) * 0.025
+    d[d == 0] = 0.05
+    sums = (1.0 - 2.0 * ((np.arange(2 ** 14)[:, None] >> np.arange(14)) & 1)) @ d
+    brute = np.mean(np.abs(sums) >= abs(d.sum()) - 1e-9)
+    assert stats.sign_flip_p(d) == pytest.approx(brute, abs=1e-12)
+    assert stats.sign_flip_p(np.r_[d, np.zeros(6)]) == stats.sign_flip_p(d)
+    wide = rng.integers(-6, 9, 26) * 0.025
+    wide[wide == 0] = 0.025
+    exact = stats._exact_tail(wide, abs(wide.sum()) - 1e-9)
+    assert abs(stats.sign_flip_p(wide) - exact) < 4 * stats.MONTE_CARLO_ERROR
 
 
 def test_sign_test_is_the_exact_binomial_tail_ignoring_ties():

@@ -22,6 +22,7 @@ class TableCell:
     interval: str = ""           # wilson | bootstrap | std | "" (none)
     paper: float | None = None
     p: float | None = None       # paired test p-value
+    p_exact: bool = True         # the p-value counts every sign pattern (False: Monte Carlo, printed p≈)
     bold: bool = False
     few: bool = False            # fewer trials than the paper's 20 (per training seed)
     seeds: int = 1               # training seeds pooled in the cell

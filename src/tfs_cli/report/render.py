@@ -37,8 +37,9 @@ def _paper(value: float, column: Column) -> str:
     return f"{round(value * column.scale, 4):g}"
 
 
-def _p(p: float) -> str:
-    return "p<0.001" if p < 0.001 else f"p={p:.3f}"
+def _p(p: float, exact: bool = True) -> str:
+    """p=0.031 (exact), p≈0.031 (Monte Carlo), p<0.001."""
+    return "p<0.001" if p < 0.001 else f"p{'=' if exact else '≈'}{p:.3f}"
 
 
 def cell_text(cell: TableCell, column: Column) -> CellText:
@@ -55,7 +56,7 @@ def cell_text(cell: TableCell, column: Column) -> CellText:
     if cell.seed_sd is not None:
         spread += f" ±{cell.seed_sd * column.scale:.{column.digits}f} ({cell.seeds} seeds)"
     return CellText(mean=_number(cell.mean * column.scale, column.digits, column.signed), spread=spread,
-                    count=f"n={cell.n}" if column.show_n else "", p="" if cell.p is None else _p(cell.p),
+                    count=f"n={cell.n}" if column.show_n else "", p="" if cell.p is None else _p(cell.p, cell.p_exact),
                     paper=paper, few=cell.few, bold=cell.bold)
 
 
@@ -84,7 +85,7 @@ def markdown(tables: list[Table], preamble: list[str]) -> str:
 TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_", "{": r"\{",
                "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}", "—": "---", "–": "--",
                "−": "$-$", "±": r"$\pm$", "†": r"$^\dagger$", "↓": r"$\downarrow$", "↑": r"$\uparrow$",
-               "<": r"$<$", ">": r"$>$"}
+               "<": r"$<$", ">": r"$>$", "≈": r"$\approx$"}
 
 
 def tex(text: str) -> str:

@@ -214,7 +214,7 @@ def _bootstrap_cell(values: np.ndarray, paired: bool = False) -> TableCell:
         return TableCell()
     lo, hi = stats.bootstrap(values)
     return TableCell(float(values.mean()), lo, hi, int(values.size), "bootstrap",
-                     p=stats.sign_flip_p(values) if paired else None)
+                     p=stats.sign_flip_p(values) if paired else None, p_exact=stats.sign_flip_exact(values))
 
 
 def table_two_paired(evals: dict[str, list[dict]]) -> Table | None:
@@ -255,7 +255,7 @@ def table_two_paired(evals: dict[str, list[dict]]) -> Table | None:
                        + (", ".join(f"{v:.0f}" for v in offsets) if offsets else "Δ frames") + " ms.")
     table.notes.append("Differences pair each run with the wrench run of its training seed: the lead transition "
                        "by transition, the MSE on the same held-out windows (averaged over the matched seeds); "
-                       "[bootstrap 95% interval], p: two-sided sign-flip test; n = transitions or windows. "
+                       "[bootstrap 95% interval], p: two-sided sign-flip test (p=: exact, p≈: Monte Carlo); n = transitions or windows. "
                        "A negative MSE difference: the wrench model forecasts better.")
     return table
 
@@ -344,8 +344,9 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
     name = base.title.split(" — ")[0]
     table = Table(f"paired_{base.key}", f"{name}, paired — Ours minus each method (percentage points)", columns, rows)
     table.notes.append("Trials matched by training seed and bench seed; p: two-sided sign-flip permutation test of the mean difference "
-                       f"(exact up to {stats.EXACT_MAX} pairs, else 20,000 random flips); no correction for the "
-                       "number of comparisons.")
+                       f"(p=: exact, every sign pattern, up to {stats.EXACT_MAX} non-zero differences; p≈: Monte "
+                       f"Carlo of {stats.MONTE_CARLO:,} random patterns above that, standard error at most "
+                       f"{stats.MONTE_CARLO_ERROR:.4f}); no correction for the number of comparisons.")
     if averages:
         table.notes.append("Nominal, Perturbation: the pairs of all the group's settings together (– unless each "
                            "has pairs); with equal counts their mean is the difference of the two averages.")
@@ -360,7 +361,8 @@ def _difference_cell(d: np.ndarray, flag_few: bool = True) -> TableCell:
     """Mean of paired differences with the sign-flip p-value; empty without pairs."""
     if d.size == 0:
         return TableCell()
-    return TableCell(float(d.mean()), n=int(d.size), p=stats.sign_flip_p(d), few=flag_few and d.size < PAPER_TRIALS)
+    return TableCell(float(d.mean()), n=int(d.size), p=stats.sign_flip_p(d), p_exact=stats.sign_flip_exact(d),
+                     few=flag_few and d.size < PAPER_TRIALS)
 
 
 def _recovery_differences(grouped: dict, method: str, settings: list[Column]) -> np.ndarray:
