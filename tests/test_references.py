@@ -169,7 +169,7 @@ def test_bench_and_report_the_reference_rows(store, tmp_path, capsys, monkeypatc
     for fmt, rule in (("latex", r"\midrule" + "\n" + r"\textit{Expert"), ("html", '<tr class="rule"><td><i>Expert')):
         code, text, err = run(capsys, "report", "r", "--format", fmt)
         assert code == 0 and rule in text and "Hold still" in text, err
-    assert text.count('class="rule"') == 1                       # one rule above expert and references
+    assert text.count('class="rule"') == 2     # one rule above expert and references, in Table I and its perturbation table
     code, text, _ = run(capsys, "report", "r", "--format", "csv")
     assert code == 0 and "table1,zero,swiping," in text and "table1,replay,swiping," in text
 

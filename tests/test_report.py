@@ -155,6 +155,30 @@ def test_table_one_layout_bold_and_averages(capsys, results):
     assert "Expert: the scripted demonstrators" in out
 
 
+def test_the_perturbation_columns_give_the_success_and_the_completion_score(capsys, tmp_path):
+    """Table I prints the success rate in a perturbation column (the paper's figure); the table after it gives the
+    completion score beside it, so a policy that recovers and runs out of time (60% done) is told from one that
+    never recovers (0%) though both succeed as often; Table III has its companion too."""
+    records = [record("tacforesight", "wiping_p", i, 1.0 if i < 5 else 0.6) for i in range(20)]
+    records += [record("dp", "wiping_p", i, 1.0 if i < 5 else 0.0) for i in range(20)]
+    records += [record("parallel_fusion", "wiping_p", i, 0.3) for i in range(20)]
+    code, out, err = run(capsys, "report", str(write_results(tmp_path / "r", records)))
+    assert code == 0, err
+
+    def rows(title: str) -> dict[str, list[str]]:
+        table = markdown_table(out, title)
+        return {row[0]: [cell.replace("**", "") for cell in row] for row in [table[0], *table[1:]]}
+
+    main = rows("Table I —")
+    assert main["Ours"][6].startswith("25.0 [") and main["DP"][6].startswith("25.0 [")
+    both = rows("Table I, perturbation settings")
+    assert both["Policy"][1:3] == ["Wiping-P success", "Wiping-P completion"]
+    assert both["Ours"][1].startswith("25.0 [") and both["Ours"][2].startswith("70.0 [")   # 5 × 1 + 15 × 0.6
+    assert both["DP"][1].startswith("25.0 [") and both["DP"][2].startswith("25.0 [")
+    ablation = rows("Table III, perturbation settings")
+    assert ablation["Parallel fusion"][1].startswith("0.0 [") and ablation["Parallel fusion"][2].startswith("30.0 [")
+
+
 def test_paper_flag_puts_the_published_numbers_beside_ours(capsys, results):
     code, out, _ = run(capsys, "report", str(results), "--paper")
     assert code == 0

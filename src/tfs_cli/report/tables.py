@@ -43,8 +43,10 @@ RATE_ROWS = (*TABLE_I_METHODS, *ABLATIONS, *UNRANKED)  # the inference-rate tabl
 
 def _values(trials: list[Trial], metric: str) -> np.ndarray:
     """Per-trial values of a cell. In a perturbation setting the paper counts a trial only if the
-    policy recovers and completes, so its completion score is the success (0 or 1)."""
-    return np.array([float(t.success) if metric == "success" or t.setting in PERTURBED else t.score
+    policy recovers and completes, so its completion score is the success (0 or 1); metric
+    "completion" reads the completion score there too (the companion table of `table_perturbation`)."""
+    return np.array([t.score if metric == "completion" else
+                     float(t.success) if metric == "success" or t.setting in PERTURBED else t.score
                      for t in trials])
 
 
@@ -119,6 +121,8 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
                   columns, rows, row_header="Policy")
     mark_best(table)
     table.notes.append(_interval_note(metric))
+    table.notes.append("Perturbation columns: the success rate (a trial counts only if the policy recovers and "
+                       "completes, the paper's protocol); the completion score beside it is in the table below.")
     table.notes.append("Average: mean of the row's column means over the five nominal / three perturbation settings "
                        "(stratified bootstrap interval, or Wilson on the pooled trials when all are 0/1 with equal "
                        "counts; – unless every column has trials).")
@@ -131,6 +135,41 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
     if with_paper:
         table.notes.append("(paper N): paper Table I (real xArm7, 20 trials per cell, completion score); its averages "
                            "are of its cells — 79.0% and 86.7% for Ours, as its Sec. IV-C quotes.")
+    note_seeds(table)
+    note_few(table)
+    return table
+
+
+def table_perturbation(trials: list[Trial], base: Table) -> Table | None:
+    """The perturbation columns of Table I or III (`base`) with both figures: the success rate (the paper's)
+    and the completion score beside it, per setting and averaged, for the base table's rows (None when it
+    has no perturbation column)."""
+    settings = [c.key for c in base.columns if c.key in PERTURBED]
+    if not settings:
+        return None
+    grouped = group_trials(trials)
+    columns = []
+    for setting in settings:
+        columns += [Column(f"{setting}:success", f"{SETTINGS[setting]} success"),
+                    Column(f"{setting}:completion", f"{SETTINGS[setting]} completion")]
+    columns += [Column("avg:success", "Average success"), Column("avg:completion", "Average completion")]
+    rows = []
+    for row in base.rows:
+        cells = {}
+        for metric in ("success", "completion"):
+            values = {s: _values(grouped.get((row.key, s), []), metric) for s in settings}
+            for s in settings:
+                cells[f"{s}:{metric}"] = seeded_cell(_seed_values(grouped.get((row.key, s), []), metric))
+            cells[f"avg:{metric}"] = average_cell(list(values.values()))
+        rows.append(Row(row.key, row.label, cells, rule_above=row.rule_above, ranked=row.ranked))
+    name = base.title.split(" — ")[0]
+    table = Table(f"{base.key}_perturbation", f"{name}, perturbation settings — success rate and completion score (%)",
+                  columns, rows, row_header=base.row_header)
+    mark_best(table)
+    table.notes.append("Success: the trial recovered and completed the task (the paper's figure for these settings, "
+                       "what the base table prints); completion: the task's completion score whether or not it "
+                       "finished, so a policy that recovers and runs out of time is told from one that never "
+                       "recovers. Intervals as in the base table.")
     note_seeds(table)
     note_few(table)
     return table
