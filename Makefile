@@ -41,7 +41,7 @@ bench-sim: install
 
 # one training step per method and the world model: ms, GFLOP, GFLOP/s beside a reference matmul
 bench-train: install
-	mkdir -p out && OMP_NUM_THREADS=1 $(BIN)/python benchmarks/performance/train_throughput.py --json out/bench-train.json
+	OMP_NUM_THREADS=1 $(BIN)/python benchmarks/performance/train_throughput.py --json out/bench-train.json
 
 # recording throughput and file sizes of tfs collect (RGB, 2 workers)
 bench-collect: install

@@ -14,7 +14,6 @@ Table I (6 methods x 8 settings x 20) would take at each rate.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import resource
 import tempfile
@@ -25,6 +24,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
+from tfs_cli.atomic import write_json
 from tfs_cli.bench.plan import BenchPlan  # noqa: E402
 from tfs_cli.bench.run import run_bench  # noqa: E402
 from tfs_cli.config import load_preset  # noqa: E402
@@ -115,7 +115,7 @@ def main() -> None:
               f"{r['cpu_s_per_trial']:>7.2f}{r['setup_s']:>7.2f}{r['sim_s']:>7.2f}{r['policy_s']:>7.2f}"
               f"{r['table_i_min']:>9.1f} min")
     if args.json:
-        args.json.write_text(json.dumps(rows, indent=2) + "\n")
+        write_json(args.json, rows)
 
 
 if __name__ == "__main__":

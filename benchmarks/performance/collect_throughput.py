@@ -10,7 +10,6 @@ included), the expert's success rate, and the file size per 30 s of episode.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import tempfile
 import time
@@ -18,6 +17,7 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from tfs_cli.atomic import write_json
 from tfs_cli.collect import CollectPlan, collect  # noqa: E402
 from tfs_cli.config import load_preset  # noqa: E402
 from tfs_cli.sim.tasks.spec import load_task_spec, task_names  # noqa: E402
@@ -56,7 +56,7 @@ def main() -> None:
     total = sum(r["episode_seconds"] for r in rows) / sum(r["wall_seconds"] for r in rows)
     print(f"all tasks: {total:.1f}x real time on {args.workers} workers with RGB")
     if args.json:
-        args.json.write_text(json.dumps(rows, indent=2) + "\n")
+        write_json(args.json, rows)
 
 
 if __name__ == "__main__":

@@ -13,13 +13,13 @@ per-call latency percentiles of the re-planning and the in-between steps.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 import torch
 
+from tfs_cli.atomic import write_json
 from tfs_cli.config import load_preset
 from tfs_cli.methods.registry import get_method
 from tfs_cli.runtime.chunk import ChunkRuntime
@@ -94,8 +94,7 @@ def main() -> None:
               f"{row['step_ms']['p50']:5.2f} ms  ({row['parameters_m']:.1f}M params, {time.perf_counter() - start:.0f} s)",
               flush=True)
     if args.json:
-        args.json.write_text(json.dumps({"preset": args.preset, "device": args.device, "threads": args.threads,
-                                         "rows": rows}, indent=2))
+        write_json(args.json, {"preset": args.preset, "device": args.device, "threads": args.threads, "rows": rows})
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
+from tfs_cli.atomic import write_json  # noqa: E402
 from tfs_cli.config import load_preset  # noqa: E402
 from tfs_cli.sim import probe  # noqa: E402
 
@@ -141,7 +142,7 @@ def main() -> None:
             print(f"  tfs ({ours}) / {label} frames/s: {ratio:.1f}x")
             results[f"ratio {ours} / {label}"] = ratio
     if args.json:
-        args.json.write_text(json.dumps(results, indent=2, default=float) + "\n")
+        write_json(args.json, results, default=float)
 
 
 if __name__ == "__main__":

@@ -15,14 +15,17 @@ operators by self CPU time.
 from __future__ import annotations
 
 import argparse
-import json
+import contextlib
+import os
 import statistics
+import sys
 import time
 from pathlib import Path
 
 import torch
 from torch.utils.flop_counter import FlopCounterMode
 
+from tfs_cli.atomic import write_json
 from tfs_cli.config import load_preset
 from tfs_cli.train.throughput import median_seconds, step_function, synthetic_run
 
@@ -42,6 +45,21 @@ def reference_matmul(repeats: int = 15) -> tuple[float, float]:
     return 1e3 * seconds, 2 * MATMUL_SIDE**3 / seconds / 1e9
 
 
+@contextlib.contextmanager
+def quiet_stderr():
+    """File descriptor 2 to /dev/null: the profiler's C++ library logs a `USDT … profiler_start/stop` line there at
+    each start and stop, which would interleave with the table."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
 def measure(preset: dict, method: str, steps: int, top: int) -> dict:
     torch.manual_seed(0)
     run = synthetic_run(preset, "wm:wrench" if method == "wm" else method)
@@ -51,7 +69,7 @@ def measure(preset: dict, method: str, steps: int, top: int) -> dict:
     with counter:
         loss, _ = run.loss()
         loss.backward()
-    with torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) as profile:
+    with quiet_stderr(), torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) as profile:
         for _ in range(3):
             step()
     events = sorted(profile.key_averages(), key=lambda e: e.self_cpu_time_total, reverse=True)
@@ -89,8 +107,8 @@ def main() -> None:
     policies = [r["matmul_units"] for r in rows if r["method"] != "wm"]
     print(f"sum over the {len(policies)} policies of ms/step ÷ matmul ms: {sum(policies):.2f}")
     if args.json:
-        args.json.write_text(json.dumps({"preset": args.preset, "set": args.set, "threads": args.threads, "matmul_ms": matmul_ms,
-                                         "rows": rows}, indent=2))
+        write_json(args.json, {"preset": args.preset, "set": args.set, "threads": args.threads, "matmul_ms": matmul_ms,
+                               "rows": rows})
 
 
 if __name__ == "__main__":

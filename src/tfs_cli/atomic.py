@@ -120,10 +120,10 @@ class _Discarding:
         return getattr(self.raw, name)
 
 
-def write_json(path: str | Path, data: Any) -> None:
-    """Atomically write `data` as indented JSON."""
+def write_json(path: str | Path, data: Any, default: Any = None) -> None:
+    """Atomically write `data` as indented JSON (its folder made if missing; `default` as json.dumps takes it)."""
     with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(data, indent=2) + "\n")
+        tmp.write_text(json.dumps(data, indent=2, default=default) + "\n")
 
 
 def remove_temporaries(folder: Path, names: Iterable[str] | None = None) -> list[Path]:
