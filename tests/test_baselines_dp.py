@@ -331,3 +331,27 @@ def test_the_pose_probe_teaches_the_camera_where_the_reader_is(demos, tmp_path):
     assert "pose_targets" not in policy.model.spec.frame_streams()
     with pytest.raises(TfsError, match="pose_weight=0"):
         run(1, "privileged", "privileged")
+
+
+@pytest.mark.parametrize("method", ["tacforesight", "parallel_fusion", "dp", "dp_tf", "foar", "kinedex", "rdp"])
+def test_every_camera_method_takes_the_pose_probe(method):
+    """The probe attaches to whichever camera encoder a method trains (its own, an observation encoder's), its
+    loss reaches that encoder's weights, and the method's own loss is the same with the probe as without."""
+    from tfs_cli.train.throughput import policy_run
+
+    cfg = policy_preset()
+    torch.manual_seed(0)
+    plain = policy_run(cfg, method)
+    cfg["policy"]["vision"]["pose_weight"] = 0.5
+    torch.manual_seed(0)
+    probed = policy_run(cfg, method)
+    assert probed.model.pose_probe is not None and plain.model.pose_probe is None
+    torch.manual_seed(1)                                             # the same random crops in both
+    loss, logs = probed.loss()
+    loss.backward()
+    encoder = probed.model.camera_encoder()
+    assert all(p.grad is not None and p.grad.abs().sum() > 0 for p in probed.model.pose_probe.parameters())
+    assert next(encoder.parameters()).grad.abs().sum() > 0
+    torch.manual_seed(1)
+    base, _ = plain.loss()
+    assert logs["loss"] == pytest.approx(base.item() + 0.5 * logs["pose"], rel=1e-5)
