@@ -23,6 +23,41 @@ TITLES = {OURS: "Ours", **ABLATIONS, **BASELINES, EXPERT: "Expert (scripted ceil
           PRIVILEGED: "DP+T+F on true object poses (privileged)"}
 METHODS = tuple(TITLES)                  # every name `tfs bench --methods` accepts
 
+KINDS = {OURS: "ours", **dict.fromkeys(ABLATIONS, "ablation"), **dict.fromkeys(BASELINES, "baseline"),
+         EXPERT: "expert", **dict.fromkeys(REFERENCES, "reference"), PRIVILEGED: "privileged"}
+LEARNED = ("ours", "ablation", "baseline", "privileged")   # the kinds trained by gradient steps, with seeds
+
+
+def kind(method: str) -> str:
+    """What a method is: ours, ablation, baseline, expert, reference (fitted from the demos without
+    gradient steps, or none: zero), privileged, or user (a `tfs bench --policy` name the package does
+    not know). Every question about a method's kind is answered here, not by membership tests."""
+    return KINDS.get(method, "user")
+
+
+def is_expert(method: str) -> bool:
+    return kind(method) == "expert"
+
+
+def is_reference(method: str) -> bool:
+    return kind(method) == "reference"
+
+
+def is_learned(method: str) -> bool:
+    """A method with trained weights: it has training seeds and a run folder per seed."""
+    return kind(method) in LEARNED
+
+
+def is_ranked(method: str) -> bool:
+    """Whether the method's row takes part in a table's ranking (the expert, references and privileged row do not)."""
+    return kind(method) in ("ours", "ablation", "baseline", "user")
+
+
+def has_run_folder(method: str) -> bool:
+    """Whether benching the method reads a run folder (the expert and zero need none; a user policy has its own)."""
+    return method not in NO_CHECKPOINT and kind(method) != "user"
+
+
 TABLE_I_METHODS = (*BASELINES, OURS)       # Table I's rows, top to bottom
 TABLE_III_METHODS = (*ABLATIONS, OURS)     # Table III's rows
 

@@ -19,7 +19,7 @@ from tfs_cli.bench.records import Outcome, cost_of
 from tfs_cli.bench.user import UserPolicy, make_user_policy
 from tfs_cli.errors import TfsError, file_error
 from tfs_cli.trials import cell_name, failure_class, make_record
-from tfs_cli.vocabulary import EXPERT, REFERENCES
+from tfs_cli.vocabulary import is_expert, is_learned, is_reference
 from tfs_cli.workspace import VIDEOS, Workspace
 
 Emit = Callable[[dict, dict], None]        # (record, cost) of one trial
@@ -65,11 +65,11 @@ def setup_worker(threads: int) -> None:
 def load_method(method: str, folder: Path, device: str, frame_hz: int):
     """The policy of a method: the scripted experts, a reference method (no torch), or a
     checkpoint through the runtime."""
-    if method == EXPERT:
+    if is_expert(method):
         from tfs_cli.bench.expert import ExpertPolicy
 
         return ExpertPolicy(frame_hz)
-    if method in REFERENCES:
+    if is_reference(method):
         from tfs_cli.methods.reference.runtime import load_reference
 
         return load_reference(method, folder)
@@ -91,7 +91,7 @@ def _policy(ctx: Context, job: Job):
             loader = ctx.loader or load_method
             folder = Workspace(runs=ctx.runs).policy_run(*key, ctx.train_seeds.get(job.method) or 0)
             _worker["policy"] = loader(job.method, folder, ctx.device, ctx.frame_hz)
-        if ctx.preset["bench"]["row_wise"] and job.method not in (EXPERT, *REFERENCES, *ctx.policies):
+        if ctx.preset["bench"]["row_wise"] and is_learned(job.method):
             from tfs_cli.bench.rowwise import RowWise
 
             _worker["policy"] = RowWise(_worker["policy"])

@@ -20,7 +20,7 @@ from tfs_cli.bench.user import UserPolicy
 from tfs_cli.checkpoints import checkpoint_hash
 from tfs_cli.errors import TfsError
 from tfs_cli.trials import cell_name
-from tfs_cli.vocabulary import ABLATION_SETTINGS, NO_CHECKPOINT, OURS
+from tfs_cli.vocabulary import ABLATION_SETTINGS, OURS, has_run_folder
 from tfs_cli.workspace import MODEL, Workspace
 
 
@@ -67,7 +67,7 @@ class BenchPlan:
 
     def seed_of(self, method: str) -> int | None:
         """The training seed a method's records carry: the plan's for a checkpoint, None without one."""
-        return None if method in NO_CHECKPOINT or method in self.policies else self.train_seed
+        return None if not has_run_folder(method) or method in self.policies else self.train_seed
 
     def cell_name(self, method: str, setting: str) -> str:
         return cell_name(method, setting, self.seed_of(method) or 0)
@@ -115,7 +115,7 @@ def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
     seeds = [trial_seed(plan.seed_base, k) for k in range(padded)]
     for method, setting in plan.cells:
         folder = plan.run_folder(method, setting)
-        if method in NO_CHECKPOINT or method in plan.policies:
+        if not has_run_folder(method) or method in plan.policies:
             hashes[plan.cell_name(method, setting)] = None
         elif not (folder / MODEL).is_file():
             missing.append(train_command(plan, method, setting))

@@ -30,7 +30,7 @@ from pathlib import Path
 
 from tfs_cli.atomic import write_json
 from tfs_cli.sim.tasks.spec import load_task_spec
-from tfs_cli.vocabulary import REFERENCES, WRENCH
+from tfs_cli.vocabulary import WRENCH, is_reference
 
 CALIBRATION = "pipeline_calibration.json"
 SECTIONS = ("sim", "wm", "train_wm", "policy", "train_policy", "baselines", "bench")
@@ -53,7 +53,7 @@ def wm_job(pipe: dict, condition: str, seed: int = 0) -> str:
 
 def training_jobs(pipe: dict) -> list[str]:
     """Every model kind the plan trains: its world models (`wm_job`) and each learned method or ablation."""
-    methods = [m for m in [*pipe["methods"], *pipe["ablations"]] if m not in REFERENCES]
+    methods = [m for m in [*pipe["methods"], *pipe["ablations"]] if not is_reference(m)]
     models = [wm_job(pipe, c, s) for c in pipe["wm_conditions"] for s in range(pipe["wm_seeds"][c])]
     return list(dict.fromkeys(models)) + list(dict.fromkeys(methods))
 

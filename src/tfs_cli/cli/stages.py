@@ -38,7 +38,7 @@ from tfs_cli.data.manifest import MANIFEST, Manifest
 from tfs_cli.methods.registry import get_method
 from tfs_cli.sim.tasks.spec import load_task_spec
 from tfs_cli.train.budget import expected_frames, policy_steps, training_tasks
-from tfs_cli.vocabulary import EXPERT, NO_CHECKPOINT, REFERENCES, STREAMED_CONDITIONS, WRENCH
+from tfs_cli.vocabulary import EXPERT, STREAMED_CONDITIONS, WRENCH, has_run_folder, is_expert, is_learned, is_reference
 from tfs_cli.workspace import EVAL, FIGURES, LATENTS, METRICS, MODEL, REPORT, STATE, TRIALS, Workspace
 
 WORKSPACE = Workspace()              # relative: the pipeline runs in its working folder
@@ -175,7 +175,7 @@ def bench_estimate_s(cfg: dict, rates: dict, cells: list[tuple[str, str]], trial
     total = 0.0
     for method, setting in cells:
         episode = rates["episode"][setting]
-        frames = episode["frames"] if method == EXPERT else load_task_spec(setting)["horizon_s"] * frame_hz
+        frames = episode["frames"] if is_expert(method) else load_task_spec(setting)["horizon_s"] * frame_hz
         trial = frames * episode.get("sim_seconds", episode["seconds"]) / episode["frames"]
         model = rates["train"].get(method)
         if model is not None:
@@ -216,7 +216,7 @@ def setting_steps(cfg: dict, rates: dict, store: Path) -> dict[str, int]:
 def policy_seeds(pipe: dict, method: str) -> int:
     """How many training seeds the plan trains and benches of `method` (`pipeline.policy_seeds`; 1 for a method
     it does not name: the references, and a method without weights benches once)."""
-    return 1 if method in NO_CHECKPOINT or method in REFERENCES else pipe["policy_seeds"].get(method, 1)
+    return pipe["policy_seeds"].get(method, 1) if is_learned(method) else 1
 
 
 def _seeded(name: str, seed: int) -> str:
@@ -273,10 +273,10 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
     cells = plan_cells(methods, list(pipe["ablations"]), list(pipe["settings"]))      # the bench's cells
     seeded_cells = [(m, s, seed) for m, s in cells for seed in range(policy_seeds(pipe, m))]
     steps_of = setting_steps(cfg, rates, store)
-    for method, setting, seed in [cell for cell in seeded_cells if cell[0] not in NO_CHECKPOINT]:
+    for method, setting, seed in [cell for cell in seeded_cells if has_run_folder(cell[0])]:
         folder, steps = ws.policy_run(method, setting, seed), steps_of[setting]
         condition = None
-        if method in REFERENCES:             # fitted from the demos without gradient steps
+        if is_reference(method):             # fitted from the demos without gradient steps
             estimate, done, needs = fixed["job_start_s"] + fixed["reference_s"], (folder / MODEL).exists(), ()
         else:
             condition = get_method(method).wm_condition
@@ -285,9 +285,9 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             done, needs = _run_complete(folder, steps), (f"train wm ({condition})",) if condition else ()
         stages.append(Stage(policy_stage(method, setting, seed), Command("train policy", train_policy, {
             "method": method, "task": setting, "data": [store], "out": folder,
-            "resume": method not in REFERENCES and _resume(folder, steps), "preset": preset_name,
+            "resume": not is_reference(method) and _resume(folder, steps), "preset": preset_name,
             "overrides": [f"train_policy.seed={seed}"] if seed else None}),
-            estimate, done, True, needs, folder, 0 if method in REFERENCES else steps,
+            estimate, done, True, needs, folder, 0 if is_reference(method) else steps,
             1 + pipe["settings"].index(setting), reads=ws.wm_run(condition) if condition else None))
     trials = cfg["bench"]["trials"]
     for method, setting, seed in seeded_cells:     # each cell's bench as soon as its policy is trained
@@ -297,7 +297,7 @@ def plan_stages(preset_name: str, cfg: dict, rates: dict) -> list[Stage]:
             "methods": method, "tasks": setting, "trials": trials, "out": results, "workers": 1, "preset": preset_name,
             "resume": (results / TRIALS).exists(), "train_seed": seed}),
             bench_estimate_s(cfg, rates, [(method, setting)], trials - min(recorded, trials), workers=1),
-            recorded >= trials, True, () if method in NO_CHECKPOINT else (policy_stage(method, setting, seed),),
+            recorded >= trials, True, (policy_stage(method, setting, seed),) if has_run_folder(method) else (),
             group=1 + pipe["settings"].index(setting)))
     stages.append(Stage("report", Command("report", report, {
         "results": [ws.bench_cell(m, s, seed) for m, s, seed in seeded_cells], "fmt": "markdown",

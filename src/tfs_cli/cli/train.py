@@ -13,7 +13,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from tfs_cli.cli.common import Device, Overrides, Preset, Resume, TrainingData, store_file
 from tfs_cli.config import load_preset
 from tfs_cli.errors import TfsError
-from tfs_cli.vocabulary import OURS, REFERENCES, SETTINGS, WRENCH, ZERO
+from tfs_cli.vocabulary import OURS, SETTINGS, WRENCH, ZERO, is_reference
 from tfs_cli.workspace import MODEL, STORE, Workspace
 
 train_app = typer.Typer(no_args_is_help=True, help="Train models: the tactile world model and the policies.")
@@ -182,7 +182,7 @@ def train_policy(
     if method == ZERO:
         Console(soft_wrap=True).print("zero needs no training: `tfs bench --methods zero` runs it without a run folder")
         return
-    spec = None if method in REFERENCES else get_method(method)
+    spec = None if is_reference(method) else get_method(method)
     cfg = load_preset(preset, overrides or [])
     if task is not None and task not in SETTINGS:
         raise TfsError(f"unknown --task {task!r}: use one of {', '.join(SETTINGS)}")

@@ -8,7 +8,7 @@ from tfs_cli.checkpoints import load_weights, load_wm, read_config
 from tfs_cli.errors import TfsError
 from tfs_cli.methods.registry import build_policy, get_method
 from tfs_cli.runtime.chunk import ChunkRuntime
-from tfs_cli.vocabulary import REFERENCES
+from tfs_cli.vocabulary import is_reference
 from tfs_cli.workspace import CONFIG, ENCODER, MODEL, VISION, WM
 
 
@@ -18,7 +18,7 @@ def load_policy(folder: Path, device: str = "cpu", vision_weights: str | None = 
     if not (folder / MODEL).exists() or not (folder / CONFIG).exists():
         raise TfsError(f"{folder} holds no trained policy: train one with `tfs train policy`")
     config = read_config(folder)
-    if config["model"] in REFERENCES:
+    if is_reference(config["model"]):
         from tfs_cli.methods.reference.runtime import load_reference
 
         return load_reference(config["model"], folder)

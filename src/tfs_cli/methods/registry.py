@@ -22,6 +22,7 @@ class Method:
     build: Callable[[dict, dict], ChunkPolicy]
     wm_condition: str = ""         # the condition of the world model it reads ("" = none)
     runtime: type | None = None    # a ChunkRuntime subclass for methods with a reactive inner loop
+    true_poses: bool = False       # it reads the objects' true poses (cached in the store) instead of a camera
 
 
 METHODS: dict[str, Method] = {}

@@ -25,17 +25,18 @@ from tfs_cli.report.records import Trial
 from tfs_cli.vocabulary import (
     ABLATION_SETTINGS,
     ABLATIONS,
-    EXPERT,
     NOMINAL,
     OURS,
     PERTURBED,
-    REFERENCES,
     SETTINGS,
     TABLE_I_METHODS,
     TABLE_III_METHODS,
     TITLES,
     UNRANKED,
     WM_CONDITIONS,
+    is_expert,
+    is_ranked,
+    is_reference,
 )
 
 RATE_ROWS = (*TABLE_I_METHODS, *ABLATIONS, *UNRANKED)  # the inference-rate table's row order
@@ -69,7 +70,7 @@ def unranked_rows(trials: list[Trial], settings) -> list[str]:
 
 def _row(method: str, cells: dict[str, TableCell], previous: list[Row]) -> Row:
     """A table row; an expert or reference row is not ranked, and the first of them has the rule above."""
-    unranked = method in UNRANKED
+    unranked = not is_ranked(method)
     return Row(method, TITLES.get(method, method), cells, rule_above=unranked and all(r.ranked for r in previous),
                ranked=not unranked)
 
@@ -128,9 +129,9 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
                        "counts; – unless every column has trials).")
     if users:
         table.notes.append(f"Policies benched with tfs bench --policy, under their names: {', '.join(users)}.")
-    if EXPERT in methods:
+    if any(is_expert(m) for m in methods):
         table.notes.append("Expert: the scripted demonstrators, the ceiling the task settings allow (not ranked).")
-    if set(methods) & set(REFERENCES):
+    if any(is_reference(m) for m in methods):
         table.notes.append(REFERENCE_NOTE)
     if with_paper:
         table.notes.append("(paper N): paper Table I (real xArm7, 20 trials per cell, completion score); its averages "
@@ -182,7 +183,7 @@ def table_three(trials: list[Trial], metric: str = "score", with_paper: bool = F
     columns = [Column(s, SETTINGS[s]) for s in ABLATION_SETTINGS]
     columns.append(Column("recovery", "Recovery (s)", unit="s", scale=1.0, digits=2, better="low", show_n=True))
     perturbed = [s for s in ABLATION_SETTINGS if s in PERTURBED]
-    references = [m for m in unranked_rows(trials, ABLATION_SETTINGS) if m in REFERENCES]
+    references = [m for m in unranked_rows(trials, ABLATION_SETTINGS) if is_reference(m)]
     rows = []
     for method in [*TABLE_III_METHODS, *references]:
         cells = {s: seeded_cell(_seed_values(grouped.get((method, s), []), metric)) for s in ABLATION_SETTINGS}

@@ -25,7 +25,6 @@ from tfs_cli.train.features import cache_object_poses, cache_vision_features, ha
 from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
-from tfs_cli.vocabulary import PRIVILEGED
 from tfs_cli.workspace import CONFIG, ENCODER, MODEL, VISION, WM, Workspace
 
 
@@ -65,10 +64,10 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
                 with atomic_path(out / WM / name) as tmp:
                     shutil.copyfile(wm_folder / name, tmp)
     vision = preset["policy"]["vision"]
-    if method == PRIVILEGED or vision.get("pose_weight", 0.0) > 0:      # true poses: the input, or the probe's labels
+    if spec.true_poses or vision.get("pose_weight", 0.0) > 0:      # true poses: the input, or the probe's labels
         rank_zero_first(lambda: has_features(store_path, POSES_KEY.removeprefix("features/"))
                         or cache_object_poses(store_path))
-    frozen = "" if method == PRIVILEGED else vision["name"]            # the privileged row reads no camera
+    frozen = "" if spec.true_poses else vision["name"]            # a row on true poses reads no camera
     if frozen == "spatial_ae":
         from tfs_cli.nets.vision import make_vision_encoder
         from tfs_cli.train.vision import encoder_name

@@ -13,4 +13,4 @@ def build(preset: dict, meta: dict) -> PrivilegedDP:
     return PrivilegedDP(preset["policy"], preset["baselines"]["dp"], meta["stats"], preset["wm"]["horizon"])
 
 
-register(Method(PRIVILEGED, build, runtime=PrivilegedRuntime))
+register(Method(PRIVILEGED, build, runtime=PrivilegedRuntime, true_poses=True))
