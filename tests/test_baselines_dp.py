@@ -305,8 +305,9 @@ def test_min_epochs_raises_the_steps_to_that_many_passes_over_the_training_frame
 
 def test_the_pose_probe_teaches_the_camera_where_the_reader_is(demos, tmp_path):
     """With policy.vision.pose_weight the camera encoder's features come to predict the reader's position relative
-    to the TCP on held-out frames (far better than at step 1), its action loss still falls, the probe is saved
-    and loaded with the run but the runtime reads no labels; a policy without a camera to train refuses it."""
+    to the TCP on validation frames (far better than at step 1) and the probe's loss falls; the probe is saved and
+    loaded with the run but the runtime reads no labels; a policy without a camera to train refuses it; with
+    policy.vision.pose_settings only the settings it names train with it (the run records the weight it used)."""
     import shutil
 
     from tfs_cli.errors import TfsError
@@ -331,6 +332,13 @@ def test_the_pose_probe_teaches_the_camera_where_the_reader_is(demos, tmp_path):
     assert "pose_targets" not in policy.model.spec.frame_streams()
     with pytest.raises(TfsError, match="pose_weight=0"):
         run(1, "privileged", "privileged")
+    probe["pose_settings"] = ["locking"]                   # the probe only where the preset names the setting
+    run(1, "elsewhere")
+    assert load_policy(tmp_path / "elsewhere").model.pose_probe is None
+    assert yaml.safe_load((tmp_path / "elsewhere/config.yaml").read_text())["preset"]["policy"]["vision"]["pose_weight"] == 0
+    probe["pose_settings"] = ["swipe"]
+    with pytest.raises(TfsError, match="names no setting swipe"):
+        run(1, "misspelt")
 
 
 @pytest.mark.parametrize("method", ["tacforesight", "parallel_fusion", "dp", "dp_tf", "foar", "kinedex", "rdp"])

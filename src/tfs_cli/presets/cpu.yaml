@@ -75,6 +75,7 @@ policy:                    # the policies (methods/tacforesight and the baseline
     crop: 0.9              # random-crop side fraction of trained encoders (centre crop at run time)
     pose_weight: 0.0       # weight of the auxiliary pose loss of a trained encoder: an MLP on its features regresses the
                            # objects' poses in the TCP frame (standardised MSE, simulator labels, training only; 0: none)
+    pose_settings: []      # the settings whose policies train with it ([]: every setting)
     image_size: 224        # px, DINOv2 input side
   obs_steps: 1             # RGB frames in the observation (the current one)
   state_history: 2         # K, proprio states in the history (current and previous)

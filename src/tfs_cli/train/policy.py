@@ -20,7 +20,7 @@ from tfs_cli.methods.registry import build_policy, get_method
 from tfs_cli.metrics import action_error, pose_error
 from tfs_cli.nets.normalize import compute_stats
 from tfs_cli.train.blocks import read_rows
-from tfs_cli.train.budget import policy_steps
+from tfs_cli.train.budget import policy_steps, pose_weight
 from tfs_cli.train.features import cache_object_poses, cache_vision_features, has_features, label_statistics
 from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
@@ -121,6 +121,8 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     """Train (or resume) one policy run; returns the final validation metrics and the EMA model."""
     torch.manual_seed(preset["train_policy"]["seed"])
     rank, _ = rank_and_world()
+    vision = preset["policy"]["vision"] | {"pose_weight": pose_weight(preset["policy"]["vision"], tasks)}
+    preset = preset | {"policy": preset["policy"] | {"vision": vision}}      # and the probe's weight it trains with
     meta = prepare_meta(store_path, preset, method, tasks, wm_folder, vision_weights, out)
     store = TrainingStore(store_path)
     if "latents_file" in meta:
