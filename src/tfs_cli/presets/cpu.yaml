@@ -73,9 +73,10 @@ policy:                    # the policies (methods/tacforesight and the baseline
     pool: spatial_softmax  # last-map pooling of the trained encoders: spatial_softmax (keeps image positions) or avg
     keypoints: 32          # spatial_softmax keypoint maps (each gives an x, y)
     crop: 0.9              # random-crop side fraction of trained encoders (centre crop at run time)
-    pose_weight: 0.0       # weight of the auxiliary pose loss of a trained encoder: an MLP on its features regresses the
+    pose_weight: 1.0       # weight of the auxiliary pose loss of a trained encoder: an MLP on its features regresses the
                            # objects' poses in the TCP frame (standardised MSE, simulator labels, training only; 0: none)
-    pose_settings: []      # the settings whose policies train with it ([]: every setting)
+    pose_settings: [swiping, swiping_p]   # the settings whose policies train with it ([]: every setting): where its
+                           # paired check was positive (docs/benchmark.md#the-cpu-protocol)
     image_size: 224        # px, DINOv2 input side
   obs_steps: 1             # RGB frames in the observation (the current one)
   state_history: 2         # K, proprio states in the history (current and previous)

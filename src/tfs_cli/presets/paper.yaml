@@ -25,6 +25,7 @@ train_wm:
 policy:                    # 68.9M parameters with the frozen DINOv2-small (22.1M), as in the paper
   vision:
     name: dinov2_small
+    pose_weight: 0.0       # the frozen DINOv2 has no camera weights for the pose probe to train
   width: 512
   heads: 8
   cond_dim: 672

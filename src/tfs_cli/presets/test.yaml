@@ -30,6 +30,7 @@ policy:
   vision:
     dim: 16
     widths: [8, 16, 32, 64]
+    pose_weight: 0.0       # no pose probe: the tests that want it say so
   horizon: 8
   execute: 4
   width: 32
