@@ -329,6 +329,8 @@ def test_the_pose_probe_teaches_the_camera_where_the_reader_is(demos, tmp_path):
     assert np.mean([r["pose"] for r in logged[-10:]]) < 0.5 * np.mean([r["pose"] for r in logged[:10]])
     policy = load_policy(tmp_path / "trained")
     assert policy.model.pose_probe is not None and policy.model.spec.poses
+    assert (tmp_path / "trained/poses.h5").exists()            # the labels live in the run folder ...
+    assert "features/privileged" not in TrainingStore(store).file    # ... so side-by-side trainings never write the store
     assert "pose_targets" not in policy.model.spec.frame_streams()
     with pytest.raises(TfsError, match="pose_weight=0"):
         run(1, "privileged", "privileged")

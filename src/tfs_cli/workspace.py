@@ -27,6 +27,7 @@ EVAL = "eval.json"                     # `tfs eval wm --json`, as the pipeline w
 LATENTS = "latents.h5"                 # a world model's latents of every store frame, the policies' inputs
 WM = "wm"                              # a policy run's copy of the world model it reads
 VISION = "vision"                      # a policy run's copy of the frozen in-domain camera encoder it reads
+POSES = "poses.h5"                     # a pose-probe policy run's labels: the objects' true poses of every store frame
 ENCODER = "encoder.safetensors"        # `tfs train vision`'s encoder weights
 STORE = "store.h5"                     # a training store built from dataset folders
 # a results folder (docs/interfaces.md#benchmark-records)

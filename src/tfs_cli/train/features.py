@@ -100,6 +100,18 @@ def object_poses(store_path: Path) -> np.ndarray:
     return poses
 
 
+def save_object_poses(store_path: Path, path: Path) -> None:
+    """Write `object_poses` of every store frame to its own HDF5 file `path` (dataset `poses`, the layout of
+    POSES_KEY), under a temporary name renamed when complete: the pose probe's labels live in the run folder, so
+    trainings side by side never write into the store they all read."""
+    from tfs_cli.atomic import atomic_path
+
+    poses = object_poses(store_path)
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        f.create_dataset(Path(POSES_KEY).name, data=poses, chunks=(min(len(poses), 4096), poses.shape[1]),
+                         compression="lzf")
+
+
 def cache_object_poses(store_path: Path) -> None:
     """Write `object_poses` of every frame as POSES_KEY (N, 7·POSE_OBJECTS) float32, filled under a temporary
     name and renamed when complete. Only the privileged reference row reads them."""

@@ -21,11 +21,17 @@ from tfs_cli.metrics import action_error, pose_error
 from tfs_cli.nets.normalize import compute_stats
 from tfs_cli.train.blocks import read_rows
 from tfs_cli.train.budget import policy_steps, pose_weight
-from tfs_cli.train.features import cache_object_poses, cache_vision_features, has_features, label_statistics
+from tfs_cli.train.features import (
+    cache_object_poses,
+    cache_vision_features,
+    has_features,
+    label_statistics,
+    save_object_poses,
+)
 from tfs_cli.train.loop import make_ema, pick_device, rank_and_world, rank_zero_first, train
 from tfs_cli.train.sampler import PolicySampler, chunk_action_range, episode_rows
 from tfs_cli.train.wm import ensure_latents
-from tfs_cli.workspace import CONFIG, ENCODER, MODEL, VISION, WM, Workspace
+from tfs_cli.workspace import CONFIG, ENCODER, MODEL, POSES, VISION, WM, Workspace
 
 
 def planned_steps(store_path: Path, preset: dict, tasks: list[str] | None) -> int:
@@ -64,9 +70,13 @@ def prepare_meta(store_path: Path, preset: dict, method: str, tasks: list[str] |
                 with atomic_path(out / WM / name) as tmp:
                     shutil.copyfile(wm_folder / name, tmp)
     vision = preset["policy"]["vision"]
-    if spec.true_poses or vision.get("pose_weight", 0.0) > 0:      # true poses: the input, or the probe's labels
+    if spec.true_poses:                                          # the input, cached in the store
         rank_zero_first(lambda: has_features(store_path, POSES_KEY.removeprefix("features/"))
                         or cache_object_poses(store_path))
+    elif vision.get("pose_weight", 0.0) > 0:                     # the probe's labels, in the run folder
+        poses_file = out / POSES
+        rank_zero_first(lambda: poses_file.exists() or save_object_poses(store_path, poses_file))
+        meta["poses_file"] = str(poses_file)
     frozen = "" if spec.true_poses else vision["name"]            # a row on true poses reads no camera
     if frozen == "spatial_ae":
         from tfs_cli.nets.vision import make_vision_encoder
@@ -127,6 +137,8 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     store = TrainingStore(store_path)
     if "latents_file" in meta:
         store.attach(meta["latents"], Path(meta["latents_file"]))
+    if "poses_file" in meta:
+        store.attach(str(Path(POSES_KEY).parent), Path(meta["poses_file"]))
     train_episodes, valid_episodes = episode_split(store, tasks)
     frames = training_frames(store, tasks)
     cfg = preset["train_policy"] | {"steps": policy_steps(preset["train_policy"], frames)}
