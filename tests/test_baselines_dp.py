@@ -306,7 +306,7 @@ def test_min_epochs_raises_the_steps_to_that_many_passes_over_the_training_frame
 def test_the_pose_probe_teaches_the_camera_where_the_reader_is(demos, tmp_path):
     """With policy.vision.pose_weight the camera encoder's features come to predict the reader's position relative
     to the TCP on validation frames (far better than at step 1) and the probe's loss falls; the probe is saved and
-    loaded with the run but the runtime reads no labels; a policy without a camera to train refuses it; with
+    loaded with the run but the runtime reads no labels; a policy without a camera to train trains without it; with
     policy.vision.pose_settings only the settings it names train with it (the run records the weight it used)."""
     import shutil
 
@@ -332,8 +332,8 @@ def test_the_pose_probe_teaches_the_camera_where_the_reader_is(demos, tmp_path):
     assert (tmp_path / "trained/poses.h5").exists()            # the labels live in the run folder ...
     assert "features/privileged" not in TrainingStore(store).file    # ... so side-by-side trainings never write the store
     assert "pose_targets" not in policy.model.spec.frame_streams()
-    with pytest.raises(TfsError, match="pose_weight=0"):
-        run(1, "privileged", "privileged")
+    run(1, "privileged", "privileged")                       # no camera to teach: it trains without the probe
+    assert load_policy(tmp_path / "privileged").model.pose_probe is None
     probe["pose_settings"] = ["locking"]                   # the probe only where the preset names the setting
     run(1, "elsewhere")
     assert load_policy(tmp_path / "elsewhere").model.pose_probe is None

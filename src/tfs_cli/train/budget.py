@@ -13,6 +13,8 @@ import math
 from tfs_cli.errors import TfsError
 from tfs_cli.vocabulary import SETTINGS
 
+TRAINED_CAMERAS = ("small_cnn", "resnet18")      # the encoders a policy trains with itself (nets/vision.py)
+
 
 def training_tasks(setting: str) -> list[str]:
     """The task settings a policy for `setting` trains on: perturbation settings add their
@@ -33,12 +35,13 @@ def expected_frames(settings: list[str], pipe: dict, rates: dict) -> int:
 
 def pose_weight(vision: dict, tasks: list[str] | None) -> float:
     """The pose probe's weight for a policy of `tasks` (its setting first, `training_tasks`; None: every task):
-    `policy.vision.pose_weight` where `policy.vision.pose_settings` names the setting or is empty (every setting),
-    else 0. `vision`: the preset's `policy.vision`; a run recorded before either key existed has no probe."""
+    `policy.vision.pose_weight` where `policy.vision.pose_settings` names the setting or is empty (every setting)
+    and the camera is one the policy trains, else 0. `vision`: the preset's `policy.vision`; a run recorded before either key existed has no probe."""
     settings = vision.get("pose_settings", [])
     unknown = sorted(set(settings) - set(SETTINGS))
     if unknown:
         raise TfsError(f"policy.vision.pose_settings names no setting {', '.join(unknown)}: use some of "
                        f"{', '.join(SETTINGS)}, or [] for every setting")
     applies = not settings or (tasks is not None and tasks[0] in settings)
-    return vision.get("pose_weight", 0.0) if applies else 0.0
+    trained = vision.get("name", "small_cnn") in TRAINED_CAMERAS       # a frozen camera has no weights to teach
+    return vision.get("pose_weight", 0.0) if applies and trained else 0.0

@@ -131,7 +131,8 @@ def train_policy(store_path: Path, preset: dict, method: str, out: Path, tasks: 
     """Train (or resume) one policy run; returns the final validation metrics and the EMA model."""
     torch.manual_seed(preset["train_policy"]["seed"])
     rank, _ = rank_and_world()
-    vision = preset["policy"]["vision"] | {"pose_weight": pose_weight(preset["policy"]["vision"], tasks)}
+    weight = 0.0 if get_method(method).true_poses else pose_weight(preset["policy"]["vision"], tasks)
+    vision = preset["policy"]["vision"] | {"pose_weight": weight}
     preset = preset | {"policy": preset["policy"] | {"vision": vision}}      # and the probe's weight it trains with
     meta = prepare_meta(store_path, preset, method, tasks, wm_folder, vision_weights, out)
     store = TrainingStore(store_path)
