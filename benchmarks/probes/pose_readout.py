@@ -20,7 +20,7 @@ import torch
 from tfs_cli.atomic import write_json
 from tfs_cli.checkpoints import read_config
 from tfs_cli.data.store import TrainingStore
-from tfs_cli.inputs import POSE_CHANNELS, POSE_OBJECTS
+from tfs_cli.inputs import POSE_CHANNELS, POSE_OBJECTS, position_error_mm
 from tfs_cli.methods.load import load_policy
 from tfs_cli.train.features import label_statistics, object_poses, pose_targets
 from tfs_cli.train.policy import episode_split
@@ -49,9 +49,8 @@ def errors(guess: np.ndarray, truth: np.ndarray, counted: np.ndarray) -> tuple[f
     """Mean position error (mm) and x-axis angle error (deg) over the counted objects of (N, 9·objects) labels."""
     shape = (len(truth), POSE_OBJECTS, POSE_CHANNELS)
     guess, truth, counted = guess.reshape(shape), truth.reshape(shape), counted.reshape(shape)
-    moved = counted[..., :3].any(-1)
+    millimetres = position_error_mm(guess, truth, counted)
     turned = counted[..., 3:6].any(-1)
-    millimetres = 1000 * np.linalg.norm(guess[..., :3] - truth[..., :3], axis=-1)[moved].mean()
     axis = guess[..., 3:6] / np.linalg.norm(guess[..., 3:6], axis=-1, keepdims=True).clip(1e-9)
     cosine = (axis * truth[..., 3:6]).sum(-1).clip(-1, 1)
     degrees = np.degrees(np.arccos(cosine))[turned].mean() if turned.any() else float("nan")

@@ -71,6 +71,18 @@ class InputSpec:
         return {k: v for k, v in pairs.items() if v[1] > 0 and v[0] and (k != "z" or self.latents)}
 
 
+def position_error_mm(guess: np.ndarray, truth: np.ndarray, counted: np.ndarray) -> float:
+    """Mean distance (mm) between guessed and true object positions of pose labels (N, 9·POSE_OBJECTS, metres and
+    rotation columns, `tfs_cli.train.features.pose_targets`), over the objects with a counted position channel
+    (`counted`, same shape: present and learnt); an uncounted channel of a counted object is taken as known."""
+    shape = (len(truth), POSE_OBJECTS, POSE_CHANNELS)
+    counted = np.asarray(counted, bool).reshape(shape)[..., :3]
+    truth = np.asarray(truth).reshape(shape)[..., :3]
+    guess = np.where(counted, np.asarray(guess).reshape(shape)[..., :3], truth)
+    objects = counted.any(-1)
+    return float(1000 * np.linalg.norm(guess - truth, axis=-1)[objects].mean()) if objects.any() else float("nan")
+
+
 def history_rows(t: np.ndarray, first: np.ndarray, length: int) -> np.ndarray:
     """(B,) frame rows and their episodes' first rows → (B, length) rows t−length+1 … t, clamped."""
     return np.maximum(t[:, None] - np.arange(length - 1, -1, -1)[None, :], first[:, None])

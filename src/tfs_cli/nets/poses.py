@@ -10,7 +10,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from tfs_cli.inputs import POSE_CHANNELS, POSE_OBJECTS
+from tfs_cli.inputs import POSE_CHANNELS, POSE_OBJECTS, position_error_mm
 
 HIDDEN = 256
 
@@ -46,9 +46,5 @@ class PoseProbe(nn.Module):
         """Mean distance (mm) between predicted and true positions of the present objects (learnt channels)."""
         current = features.reshape(len(targets), -1, features.shape[-1])[:, -1]
         guess = self.head(current) * self.std + self.mean
-        shape = (len(targets), POSE_OBJECTS, POSE_CHANNELS)
-        mask = (present.float() * self.learnt).reshape(shape)[..., :3]
-        truth = targets.float().reshape(shape)[..., :3]
-        distance = ((guess.reshape(shape)[..., :3] - truth) * mask).norm(dim=-1)
-        counted = mask.any(-1)
-        return float(1000 * distance[counted].mean()) if counted.any() else float("nan")
+        counted = present.float() * self.learnt
+        return position_error_mm(guess.cpu().numpy(), targets.float().cpu().numpy(), counted.cpu().numpy())

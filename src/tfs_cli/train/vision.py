@@ -32,7 +32,7 @@ from tfs_cli.atomic import atomic_path
 from tfs_cli.checkpoints import Run
 from tfs_cli.data.store import TrainingStore
 from tfs_cli.errors import TfsError
-from tfs_cli.inputs import POSE_CHANNELS, POSE_OBJECTS
+from tfs_cli.inputs import position_error_mm
 from tfs_cli.nets.vision import VisionEncoder, make_vision_encoder
 from tfs_cli.train.loop import pick_device, train
 from tfs_cli.workspace import ENCODER
@@ -167,13 +167,10 @@ def _pose_labels(store_path: Path, train_rows: np.ndarray, valid_rows: np.ndarra
 
 
 def _position_error_mm(predicted: np.ndarray, labels: dict, rows: np.ndarray) -> float:
-    """Mean distance (mm) between predicted and true slot positions over the present slots of the validation rows."""
-    shape = (len(rows), POSE_OBJECTS, POSE_CHANNELS)
-    truth = labels["raw_valid"][rows].reshape(shape)[..., :3]
-    learnt = labels["valid"][1][rows].reshape(shape)[..., :3].astype(bool)
-    guess = np.where(learnt, (predicted * labels["std"] + labels["mean"]).reshape(shape)[..., :3], truth)
-    present = learnt.any(-1)                     # a masked channel (one that does not vary) counts as known
-    return float(1000 * np.linalg.norm(guess - truth, axis=-1)[present].mean()) if present.any() else float("nan")
+    """Mean distance (mm) between predicted (standardised) and true positions over the present, learnt slots of
+    the validation rows."""
+    return position_error_mm(predicted * labels["std"] + labels["mean"], labels["raw_valid"][rows],
+                             labels["valid"][1][rows])
 
 
 def encoder_name(weights: Path) -> str:
