@@ -36,7 +36,7 @@ class PolicySampler(BlockSampler):
         if spec.future_wrench:
             self.keys["future_wrench"] = "frames/obs/wrench"
         if spec.poses:
-            self.keys.update(poses=POSES_KEY, pose_state="frames/obs/state")
+            self.keys["poses"] = POSES_KEY
         for key in self.keys.values():
             if key not in store:
                 raise KeyError(key)
@@ -58,9 +58,9 @@ class PolicySampler(BlockSampler):
             self.data[name] = read_rows(store.dataset(key), rows)
             if key == "frames/obs/wrench":
                 self.data[name] = causal_wrench(self.data[name], self.first)
-        if "poses" in self.data:
-            self.data["pose_targets"], self.data["pose_present"] = pose_targets(self.data.pop("poses"),
-                                                                                self.data.pop("pose_state"))
+        if "poses" in self.data:                         # labels in the frame of each row's own TCP
+            state = self.data["state"] if "state" in self.data else read_rows(store.dataset("frames/obs/state"), rows)
+            self.data["pose_targets"], self.data["pose_present"] = pose_targets(self.data.pop("poses"), state)
 
     def rows_batch(self, rows: np.ndarray) -> dict[str, torch.Tensor]:
         """The samples at local frame `rows` (B,)."""
