@@ -95,7 +95,7 @@ def report(
     table1 = table3 = None
     if methods - set(vocabulary.ABLATIONS):                 # the Table I methods, expert, references, user policies
         table1 = t.table_one(trials, metric, with_paper)
-        tables += [table1, *_present(t.table_perturbation(trials, table1))]
+        tables += [table1, t.table_perturbation(trials, table1)]
         tables += [t.table_paired(trials, table1, metric)] if paired else []
     if evals:
         tables.append(t.table_two(evals, with_paper))
@@ -103,7 +103,7 @@ def report(
         tables += [claims] if claims else []
     if methods & set(vocabulary.ABLATIONS):
         table3 = t.table_three(trials, metric, with_paper)
-        tables += [table3, *_present(t.table_perturbation(trials, table3))]
+        tables += [table3, t.table_perturbation(trials, table3)]
         tables += [t.table_paired(trials, table3, metric)] if paired else []
     tables += [t.table_failures(trials)] if failures and trials else []
     rates = t.table_rates(trials, with_paper)
@@ -163,8 +163,3 @@ def archive(
     Console(stderr=True, highlight=False).print(
         f"wrote {escape(str(out))}: {counts['trials']} trials, {counts['runs']} runs, {counts['datasets']} datasets "
         f"({escape(weights)}) — `tfs report {escape(str(out))} --paper` prints the tables")
-
-
-def _present(table):
-    """[table], or [] for None."""
-    return [table] if table is not None else []

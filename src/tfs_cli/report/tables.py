@@ -141,13 +141,10 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
     return table
 
 
-def table_perturbation(trials: list[Trial], base: Table) -> Table | None:
+def table_perturbation(trials: list[Trial], base: Table) -> Table:
     """The perturbation columns of Table I or III (`base`) with both figures: the success rate (the paper's)
-    and the completion score beside it, per setting and averaged, for the base table's rows (None when it
-    has no perturbation column)."""
+    and the completion score beside it, per setting and averaged, for the base table's rows."""
     settings = [c.key for c in base.columns if c.key in PERTURBED]
-    if not settings:
-        return None
     grouped = group_trials(trials)
     columns = []
     for setting in settings:
