@@ -84,8 +84,8 @@ def measure(mode: str, settings: list[str], trials: int, workers: int, preset: s
     n = len(records)
     split = {k: v / n for k, v in stats.cost.items()}
     return {"mode": mode, "workers": workers, "batch": plan.batch, "trials": n, "wall_s": wall, "trials_per_s": n / wall,
-            "cpu_s_per_trial": cpu / n, "frames_per_trial": float(np.mean([r["episode_frames"] for r in records])),
-            "mean_score": float(np.mean([r["score"] for r in records])), **split,
+            "cpu_s_per_trial": cpu / n, "frames_per_trial": float(np.mean([r.episode_frames for r in records])),
+            "mean_score": float(np.mean([r.score for r in records])), **split,
             "table_i_min": TABLE_I / (n / wall) / 60}
 
 

@@ -53,7 +53,7 @@ def bench_step(spec: dict, sim_cfg: dict, actions: np.ndarray, rgb: bool, camera
     start = time.perf_counter()
     run_trials(Replay(actions, rgb), spec, sim_cfg, [(0, SEED)], found.append, cameras)
     (outcome,) = found
-    assert outcome.frames == len(actions), outcome.failure
+    assert outcome.frames == len(actions), outcome.result.failure
     return (time.perf_counter() - start - outcome.setup_s) / outcome.frames
 
 

@@ -33,7 +33,7 @@ def main() -> None:
 
     def measure(row):
         task, data, m = row.task, row.task.cell.data, row.task.cell.model
-        s = stats.setdefault(row.outcome.seed, {"tilt": np.inf, "touched": False, "height": np.inf,
+        s = stats.setdefault(row.outcome.result.seed, {"tilt": np.inf, "touched": False, "height": np.inf,
                                                 "offset": np.inf, "offset_tilt": np.nan})
         held = np.linalg.norm(data.geom_xpos[task.tube_geom] - task.cell.tcp_pose()[0]) < 0.04
         tilt = abs(np.degrees(task.tilt()))
@@ -55,8 +55,8 @@ def main() -> None:
     print(f"{'seed':>7}{'score':>7}{'min tilt (deg)':>16}{'touched':>9}{'lowest end (mm)':>17}"
           f"{'offset near rim (mm)':>22}{'tilt then (deg)':>17}")
     for out in outcomes:
-        s = stats[out.seed]
-        print(f"{out.seed:>7}{out.score:>7.2f}{s['tilt']:>16.1f}{'yes' if s['touched'] else 'no':>9}"
+        s = stats[out.result.seed]
+        print(f"{out.result.seed:>7}{out.result.score:>7.2f}{s['tilt']:>16.1f}{'yes' if s['touched'] else 'no':>9}"
               f"{1000 * s['height']:>17.1f}{1000 * s['offset']:>22.1f}{s['offset_tilt']:>17.1f}")
 
 

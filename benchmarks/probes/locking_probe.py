@@ -32,16 +32,16 @@ def main() -> None:
         task, data = row.task, row.task.cell.data
         origin, _ = task.socket_pose()
         height = min(data.geom_xpos[p][2] for p in task.pins) - origin[2] - 0.004
-        if height < lowest.get(row.outcome.seed, (np.inf,))[0]:
+        if height < lowest.get(row.outcome.result.seed, (np.inf,))[0]:
             twist, _ = task.pin_state()
             offset = float(np.hypot(*(data.xpos[task.bulb_body][:2] - origin[:2])))
-            lowest[row.outcome.seed] = (height, offset, float(np.degrees(wrap(2 * twist) / 2)))
+            lowest[row.outcome.result.seed] = (height, offset, float(np.degrees(wrap(2 * twist) / 2)))
 
     outcomes = probe_rollout(args.policy, "locking", args.trials, args.preset, measure)
     print(f"{'seed':>7}{'score':>7}{'lowest pin (mm)':>17}{'axis offset (mm)':>18}{'yaw error (deg)':>17}")
     for out in outcomes:
-        height, offset, yaw = lowest[out.seed]
-        print(f"{out.seed:>7}{out.score:>7.2f}{1000 * height:>17.1f}{1000 * offset:>18.1f}{yaw:>+17.1f}")
+        height, offset, yaw = lowest[out.result.seed]
+        print(f"{out.result.seed:>7}{out.result.score:>7.2f}{1000 * height:>17.1f}{1000 * offset:>18.1f}{yaw:>+17.1f}")
 
 
 if __name__ == "__main__":

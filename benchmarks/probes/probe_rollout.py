@@ -43,4 +43,4 @@ def probe_rollout(policy: Path, setting: str, trials: int, preset: str, measure:
                                outcomes.append, cameras=cameras)
     finally:
         rollout.Row.step = step
-    return sorted(outcomes, key=lambda o: o.seed)
+    return sorted(outcomes, key=lambda o: o.result.seed)

@@ -44,8 +44,8 @@ def main() -> None:
         seconds = np.arange(len(position)) / sim["rates"]["frame_hz"]
         for axis in range(3):
             axes[axis].plot(seconds, 1000 * position[:, axis], label=name, lw=1.8 if name == "expert" else 1.1)
-        axes[3].plot(seconds, 100 * progress, label=f"{name}: {100 * outcome.score:.0f}%")
-        print(f"{name}: score {outcome.score:.3f}, {outcome.failure or 'success'}, {outcome.frames} frames")
+        axes[3].plot(seconds, 100 * progress, label=f"{name}: {100 * outcome.result.score:.0f}%")
+        print(f"{name}: score {outcome.result.score:.3f}, {outcome.result.failure or 'success'}, {outcome.frames} frames")
     for axis, label in enumerate(("TCP x (mm)", "TCP y (mm)", "TCP z (mm)", "completion (%)")):
         axes[axis].set_ylabel(label)
     axes[0].legend(fontsize=7)

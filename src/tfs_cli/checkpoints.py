@@ -72,6 +72,7 @@ class Run:
     def __init__(self, folder: Path):
         self.folder = folder
         self.writer = True                  # False on data-parallel ranks other than 0
+        self.tracker = None                 # tfs_cli.train.tracker's TensorBoard or W&B run, fed every record
         folder.mkdir(parents=True, exist_ok=True)
 
     @property
@@ -113,6 +114,13 @@ class Run:
             return
         with open(self.folder / METRICS, "a") as f:
             f.write(json.dumps(record) + "\n")
+        if self.tracker is not None:
+            self.tracker.log(record)
+
+    def close_tracker(self) -> None:
+        if self.tracker is not None:
+            self.tracker.close()
+            self.tracker = None
 
     def truncate_log(self, step: int) -> None:
         """Drop the metrics logged after `step` (a resumed run logs them again)."""

@@ -18,6 +18,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+from tfs_cli.config import load_preset
 from tfs_cli.data.episode import write_episode
 from tfs_cli.data.manifest import (
     EPISODES,
@@ -32,6 +33,7 @@ from tfs_cli.data.manifest import (
 )
 from tfs_cli.data.schema import check_appendable
 from tfs_cli.errors import TfsError
+from tfs_cli.workspace import Workspace
 
 MAX_ATTEMPTS_PER_EPISODE = 3      # give up when successes are this rare
 
@@ -48,6 +50,22 @@ class CollectPlan:
     rgb: bool = True
     keep_failures: bool = False
     resume: bool = False
+
+
+def collect_plan(task: str, episodes: int, out: Path | None = None, preset: str = "cpu",
+                 overrides: list[str] | None = None, seed: int | None = None, workers: int = 1, resume: bool = False,
+                 keep_failures: bool = False, rgb: bool = True) -> CollectPlan:
+    """What `tfs collect` records: a task setting's (or task YAML file's) spec, the sim section of the
+    preset with `overrides`, into `out` (default data/<task>; refused when it is a file)."""
+    from tfs_cli.sim.tasks.spec import load_task_spec
+
+    spec = load_task_spec(task)
+    sim_cfg = load_preset(preset, overrides or [])["sim"]
+    out = out or Workspace().dataset(spec["name"])
+    if out.exists() and not out.is_dir():
+        raise TfsError(f"--out {out} is a file: give a folder")
+    return CollectPlan(spec=spec, sim_cfg=sim_cfg, preset=preset, out=out, episodes=episodes, base_seed=seed,
+                       workers=workers, rgb=rgb, keep_failures=keep_failures, resume=resume)
 
 
 def open_dataset(plan: CollectPlan) -> Manifest:

@@ -24,6 +24,7 @@ import yaml
 from tfs_cli.errors import TfsError
 
 PRESET_NAMES = ("test", "quick", "cpu", "paper")
+TRACKERS = ("none", "tensorboard", "wandb")     # train_*.log: where metrics go beside metrics.jsonl (train/tracker.py)
 MAY_BE_ZERO = frozenset({
     "sim.controller.nullspace_stiffness", "sim.controller.nullspace_damping",
     "sim.wrench.force_noise", "sim.wrench.torque_noise",
@@ -188,6 +189,9 @@ def _check(preset: dict[str, Any]) -> None:
         raise TfsError(f"sim.controller.home needs 7 joint angles (rad), got {len(ctrl['home'])}")
     if rates["physics_hz"] % ctrl["model_update_hz"]:
         raise TfsError("sim.controller.model_update_hz must divide sim.rates.physics_hz (e.g. 120 of 600)")
+    for section in ("train_wm", "train_policy", "train_vision"):
+        if preset[section]["log"] not in TRACKERS:
+            raise TfsError(f"{section}.log must be one of {', '.join(TRACKERS)}, got {preset[section]['log']!r}")
     widths = preset["policy"]["vision"]["widths"]
     if not widths or any(w % 8 for w in widths):
         raise TfsError(f"policy.vision.widths must be multiples of 8 (small_cnn's GroupNorm has 8 groups), got {widths}")

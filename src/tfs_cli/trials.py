@@ -1,6 +1,9 @@
-"""The trial record: one JSON line of `results/<name>/trials.jsonl` per finished benchmark trial, its
-fields in docs/interfaces.md's order. `tfs bench` writes them (`make_record`) and reads them back to
-resume; `tfs report` reads them; both read with `read_records`, which checks each line against the schema.
+"""The trial record: one JSON line of `results/<name>/trials.jsonl` per finished benchmark trial, a
+`TrialRecord` (its fields are the line's keys, in order; docs/benchmark.md#the-trial-record lists them,
+`make docs-tables` writes that list from the fields' docs). `tfs bench` builds them (`TrialRecord.of`) and
+reads them back to resume; `tfs report` reads them; both read with `read_records`, which checks each line
+(`TrialRecord.from_dict`). `tfs archive` and `tfs pipeline --records` copy the lines they read as they
+stand (`read_lines`), so a record written before a field existed keeps its bytes.
 
 A line is complete once its newline is written: what follows the last newline is a torn write (a kill
 mid-record), left out with a warning; `tfs bench --resume` cuts it off.
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -26,19 +30,74 @@ SCHEMA = "docs/interfaces.md"
 WALL_CLOCK = ("wall_seconds", "latency_ms", "replan_latency_ms")     # differ between identical runs
 
 
-def make_record(method: str, setting: str, task: str, outcome, checkpoint: str | None, frame_hz: int,
-                train_seed: int | None = None) -> dict:
-    """The trials.jsonl line of one trial; `outcome` is how it went (`tfs_cli.bench.records.Outcome`);
-    `train_seed`: the policy's training seed (None: a method without a checkpoint)."""
-    o = outcome
-    return {"method": method, "setting": setting, "task": task, "trial": o.trial, "seed": o.seed, "train_seed": train_seed,
-            "score": o.score, "success": o.success, "stage": o.stage, "perturbation_time": o.perturbation_time,
-            "recovery_time": o.recovery_time, "episode_frames": o.frames, "sim_seconds": o.frames / frame_hz,
-            "wall_seconds": round(o.setup_s + o.sim_s + o.policy_s, 4), "latency_ms": _quantiles(o.latencies),
-            "replan_latency_ms": _quantiles(o.replans), "failure": o.failure, "checkpoint": checkpoint,
-            "tfs_version": __version__,
-            "batch": None if o.batch is None else {"first": o.batch[0], "rows": o.batch[1]},
-            "timeline": o.timeline}
+def _doc(text: str, default=None):
+    """A field with its one-line doc (docs/benchmark.md's list) and the value an absent key reads as."""
+    return field(default=default, metadata={"doc": text})
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrialRecord:
+    """One finished trial. A record read is checked (`from_dict`); a key it lacks (written before that field
+    existed) reads as the field's default. The bench's rollout decides a trial's part (`trial`, `seed`, how it
+    ended: `tfs_cli.bench.records.Outcome.result`) and `of` adds its cell's and what its costs give."""
+
+    method: str = _doc("the method benched: a registry name, or the `--name` of a `--policy`", "")
+    setting: str = _doc("the task setting, e.g. `wiping_p`", "")
+    task: str = _doc("the task it runs, e.g. `wiping`", "")
+    trial: int = _doc("the trial's index k in its cell, from 0", MISSING)
+    seed: int = _doc("the bench seed, `seed_base` + k", MISSING)
+    train_seed: int | None = _doc("the policy's training seed; null: a method without a checkpoint (absent: 0)")
+    score: float = _doc("the completion score when the trial ended, 0–1", 0.0)
+    success: bool = _doc("true when the task succeeded", False)
+    stage: int = _doc("the stages reached (a count)", 0)
+    perturbation_time: float | None = _doc("s from the start to the perturbation; null: it never fired")
+    recovery_time: float | None = _doc("s from the perturbation to the recovery; null: none")
+    episode_frames: int | None = _doc("frames run, `sim.rates.frame_hz` (30) per s")
+    sim_seconds: float | None = _doc("s of simulated time, `episode_frames` / frame_hz")
+    wall_seconds: float | None = _doc("s of its worker's wall time: its setup, simulation and share of the "
+                                      "batched policy calls (wall clock)")
+    latency_ms: dict | None = _doc("ms, `p50`, `p90`, `p99`, `max` and `mean` of the batched policy calls it "
+                                   "took part in; null: none (wall clock)")
+    replan_latency_ms: dict | None = _doc("ms, the same of those calls that re-planned (wall clock)")
+    failure: str = _doc("empty on success, else why it ended: `timeout`, an error's text", "")
+    checkpoint: str | None = _doc("`sha256:` and the hex digest of the policy's checkpoint; null: none")
+    tfs_version: str = _doc("the tfs version that ran it", "")
+    batch: dict | None = _doc("the lockstep batch it ran in: its `first` trial and `rows` (trial k is row k − first)")
+    timeline: dict | None = _doc("samples every `every_frames` frames (`hz`: `bench.timeline_hz`) and at the last: "
+                                 "`progress` 0–1, `stage`, `contact` 0/1, `speed_mm_s` mm/s")
+    failure_class: str | None = _doc("how it ended, one of the [failure classes](#failure-classes)")
+
+    @classmethod
+    def of(cls, method: str, setting: str, task: str, outcome, checkpoint: str | None, frame_hz: int,
+           train_seed: int | None = None) -> TrialRecord:
+        """The record of one trial; `outcome` is how it went (`tfs_cli.bench.records.Outcome`: its `result`
+        and costs); `train_seed`: the policy's training seed (None: a method without a checkpoint)."""
+        o = outcome
+        return replace(o.result, method=method, setting=setting, task=task, train_seed=train_seed,
+                       episode_frames=o.frames, sim_seconds=o.frames / frame_hz,
+                       wall_seconds=round(o.setup_s + o.sim_s + o.policy_s, 4), latency_ms=_quantiles(o.latencies),
+                       replan_latency_ms=_quantiles(o.replans), checkpoint=checkpoint, tfs_version=__version__,
+                       batch=None if o.batch is None else {"first": o.batch[0], "rows": o.batch[1]})
+
+    def as_dict(self) -> dict:
+        """The JSON object, keys in the fields' order."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def to_json(self) -> str:
+        """The trials.jsonl line, without its newline."""
+        return json.dumps(self.as_dict())
+
+    @classmethod
+    def from_dict(cls, obj: object, where: str) -> TrialRecord:
+        """The record `obj` holds when it is one (the fields bench and report read have their types; keys
+        that are no field are left out); else a TfsError naming `where` and the field."""
+        _check(obj, where)
+        return cls(**{f.name: obj[f.name] for f in fields(cls) if f.name in obj})
+
+    @property
+    def key(self) -> tuple[str, str, int, int]:
+        """What identifies a trial: (method, setting, training seed, trial); no training seed counts as 0."""
+        return self.method, self.setting, self.train_seed or 0, self.trial
 
 
 def _quantiles(seconds: list[float]) -> dict[str, float] | None:
@@ -49,19 +108,13 @@ def _quantiles(seconds: list[float]) -> dict[str, float] | None:
         "max": round(float(ms.max()), 3), "mean": round(float(ms.mean()), 3)}
 
 
-def trial_key(record: dict) -> tuple[str, str, int, int]:
-    """What identifies a trial: (method, setting, training seed, trial); a record without a training seed
-    (no checkpoint, or written before the field) counts as seed 0."""
-    return record["method"], record["setting"], record.get("train_seed") or 0, record["trial"]
-
-
 def cell_name(method: str, setting: str, train_seed: int = 0) -> str:
     """A cell's name in bench.json (its checkpoint and cost): `method/setting`, `-seed<s>` for a training seed s > 0."""
     return f"{method}/{seeded(setting, train_seed)}"
 
 
-def without_wall_clock(record: dict) -> dict:
-    return {k: v for k, v in record.items() if k not in WALL_CLOCK}
+def without_wall_clock(record: TrialRecord) -> TrialRecord:
+    return replace(record, **dict.fromkeys(WALL_CLOCK))
 
 
 def _fail(where: str, problem: str) -> TfsError:
@@ -93,9 +146,8 @@ def _latency(obj: dict, name: str, where: str) -> None:
             _number(value, key, where)
 
 
-def check_record(obj: object, where: str) -> dict:
-    """`obj` when it is a trial record (the fields bench and report read have their types); else a
-    TfsError naming `where` and the field."""
+def _check(obj: object, where: str) -> None:
+    """Refuse `obj` unless it is a trial record: a TfsError naming `where` and the field."""
     if not isinstance(obj, dict):
         raise _fail(where, f"expected a JSON object, got {type(obj).__name__}")
     for name in ("method", "setting"):
@@ -114,7 +166,6 @@ def check_record(obj: object, where: str) -> dict:
     _latency(obj, "latency_ms", where)
     _latency(obj, "replan_latency_ms", where)
     _timeline(obj.get("timeline"), where)
-    return obj
 
 
 def _timeline(value: object, where: str) -> None:
@@ -131,9 +182,9 @@ def _timeline(value: object, where: str) -> None:
         raise _fail(where, "'timeline' lists must have one length and hold finite numbers")
 
 
-def read_records(path: Path) -> tuple[list[dict], list[str]]:
-    """The complete, checked records of a trials.jsonl in file order, and a warning for a torn last line;
-    blank lines are skipped. No file: no records."""
+def read_lines(path: Path) -> tuple[list[tuple[str, TrialRecord]], list[str]]:
+    """The complete lines of a trials.jsonl in file order, each with its checked record, and a warning for a
+    torn last line; blank lines are skipped. No file: no lines."""
     if not path.exists():
         return [], []
     try:
@@ -151,10 +202,17 @@ def read_records(path: Path) -> tuple[list[dict], list[str]]:
             obj = json.loads(line)
         except json.JSONDecodeError as exc:
             raise _fail(where, f"not JSON ({exc.msg})") from None
-        records.append(check_record(obj, where))
+        records.append((line, TrialRecord.from_dict(obj, where)))
     warnings = [f"{path} line {len(lines) + 1}: skipped a torn last line (the benchmark was stopped mid-write)"
                 ] if torn.strip() else []
     return records, warnings
+
+
+def read_records(path: Path) -> tuple[list[TrialRecord], list[str]]:
+    """The complete, checked records of a trials.jsonl in file order, and a warning for a torn last line
+    (`read_lines`)."""
+    lines, warnings = read_lines(path)
+    return [record for _, record in lines], warnings
 
 
 def read_plan(path: Path) -> dict:
@@ -198,17 +256,17 @@ FAILURE_CLASSES = ("success", "error", "no_contact", "stalled_before_trigger", "
                    "timeout")     # docs/benchmark.md#failure-classes
 
 
-def failure_class(record: dict, stall_s: float, perturbed: bool) -> str:
+def failure_class(record: TrialRecord, stall_s: float, perturbed: bool) -> str:
     """The class of one trial record (the rules' table: tfs_cli.bench.timeline, docs/benchmark.md#failure-classes);
-    `perturbed`: its setting has a perturbation."""
-    if record["success"]:
+    `perturbed`: its setting has a perturbation. A record without a `failure` counts as a timeout."""
+    if record.success:
         return "success"
-    if record.get("failure", "timeout") != "timeout":
+    if record.failure not in ("", "timeout"):
         return "error"
-    timeline = record.get("timeline")
+    timeline = record.timeline
     if timeline and not any(timeline["contact"]):
         return "no_contact"
-    if perturbed and record.get("perturbation_time") is None:
+    if perturbed and record.perturbation_time is None:
         return "stalled_before_trigger"
     if not timeline:
         return "timeout"

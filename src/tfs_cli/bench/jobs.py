@@ -11,18 +11,18 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from tfs_cli.bench.plan import BenchPlan, Job
 from tfs_cli.bench.records import Outcome, cost_of
 from tfs_cli.bench.user import UserPolicy, make_user_policy
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.trials import cell_name, failure_class, make_record
+from tfs_cli.trials import TrialRecord, cell_name, failure_class
 from tfs_cli.vocabulary import is_expert, is_learned, is_reference
 from tfs_cli.workspace import VIDEOS, Workspace
 
-Emit = Callable[[dict, dict], None]        # (record, cost) of one trial
+Emit = Callable[[TrialRecord, dict], None]        # (record, cost) of one trial
 
 
 @dataclass
@@ -114,9 +114,9 @@ def run_job(ctx: Context, job: Job, emit: Emit) -> None:
     spec = ctx.specs[job.setting]
 
     def on_outcome(outcome: Outcome) -> None:
-        if outcome.trial in job.skip:
+        if outcome.result.trial in job.skip:
             return
-        if outcome.episode is not None and (ctx.videos == "all" or not outcome.success):
+        if outcome.episode is not None and (ctx.videos == "all" or not outcome.result.success):
             write_trial_video(ctx, job, outcome)
         emit(trial_record(ctx, job, outcome), cost_of(outcome))
 
@@ -124,21 +124,21 @@ def run_job(ctx: Context, job: Job, emit: Emit) -> None:
                timeline_hz=ctx.preset["bench"]["timeline_hz"])
 
 
-def trial_record(ctx: Context, job: Job, outcome: Outcome) -> dict:
-    """The trials.jsonl line of one trial, with its failure class (`tfs_cli.trials.failure_class`)."""
+def trial_record(ctx: Context, job: Job, outcome: Outcome) -> TrialRecord:
+    """The record of one trial, with its failure class (`tfs_cli.trials.failure_class`)."""
     spec = ctx.specs[job.setting]
     seed = ctx.train_seeds.get(job.method)
-    record = make_record(job.method, job.setting, spec["type"], outcome,
-                         ctx.checkpoints.get(cell_name(job.method, job.setting, seed or 0)), ctx.frame_hz, seed)
-    record["failure_class"] = failure_class(record, ctx.preset["bench"]["stall_s"], spec.get("perturbation") is not None)
-    return record
+    record = TrialRecord.of(job.method, job.setting, spec["type"], outcome,
+                            ctx.checkpoints.get(cell_name(job.method, job.setting, seed or 0)), ctx.frame_hz, seed)
+    return replace(record, failure_class=failure_class(record, ctx.preset["bench"]["stall_s"],
+                                                       spec.get("perturbation") is not None))
 
 
 def write_trial_video(ctx: Context, job: Job, outcome: Outcome) -> None:
     """`tfs view`'s video of a trial: videos/<method>/<setting>/trial_<k>.mp4."""
     from tfs_cli.data.view import EpisodeFrames, write_video
 
-    path = ctx.out / VIDEOS / job.method / job.setting / f"trial_{outcome.trial:03d}.mp4"
+    path = ctx.out / VIDEOS / job.method / job.setting / f"trial_{outcome.result.trial:03d}.mp4"
     write_video(EpisodeFrames(outcome.episode), path, ctx.frame_hz)
     outcome.episode = None
 
@@ -151,10 +151,12 @@ def user_error(exc: BaseException) -> TfsError | None:
     return file_error(exc) if isinstance(exc, OSError) else None
 
 
-def after_crash(ctx: Context, job: Job, recorded: set[int], reason: str) -> tuple[list[Job], list[tuple[dict, dict]]]:
+def after_crash(ctx: Context, job: Job, recorded: set[int],
+                reason: str) -> tuple[list[Job], list[tuple[TrialRecord, dict]]]:
     """A worker died during `job`: (jobs rerunning its unrecorded trials one by one, records for
     a trial that died alone)."""
     left = [(k, seed) for k, seed in job.trials if k not in recorded | job.skip]
     if len(job.trials) > 1:
         return [Job(job.method, job.setting, (trial,)) for trial in left], []
-    return [], [(trial_record(ctx, job, Outcome(k, seed, failure=reason)), cost_of(Outcome(k, seed))) for k, seed in left]
+    died = [Outcome(TrialRecord(trial=k, seed=seed, failure=reason)) for k, seed in left]
+    return [], [(trial_record(ctx, job, outcome), cost_of(outcome)) for outcome in died]

@@ -102,7 +102,7 @@ def run_local(ctx: Context, jobs: list[Job], workers: int, emit: Emit) -> None:
 def _handle(worker: _Worker, emit: Emit) -> None:
     for kind, payload, extra in worker.messages():
         if kind == "record":
-            worker.recorded.add(payload["trial"])
+            worker.recorded.add(payload.trial)
             emit(payload, extra)
         elif kind == "done":
             worker.job = None

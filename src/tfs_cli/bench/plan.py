@@ -134,7 +134,7 @@ def resolve_checkpoints(plan: BenchPlan) -> dict[str, str | None]:
 
 
 def pending_jobs(plan: BenchPlan, done: set[tuple[str, str, int, int]]) -> list[Job]:
-    """The blocks that hold a trial without a record (`done`: `tfs_cli.trials.trial_key`s), in cell order. A block
+    """The blocks that hold a trial without a record (`done`: `TrialRecord.key`s), in cell order. A block
     always has `batch` rows: the trials past `trials` run unrecorded, so trial k runs in the same batch whatever
     `--trials` is."""
     jobs = []

@@ -48,7 +48,7 @@ def run_ray(ctx: Context, jobs: list[Job], workers: int, emit: Emit, address: st
     def drain() -> None:
         while not queue.empty():
             for ident, record, cost in queue.get_nowait_batch(queue.qsize()):
-                recorded[ident].add(record["trial"])
+                recorded[ident].add(record.trial)
                 emit(record, cost)
 
     try:

@@ -5,12 +5,11 @@ A kill can leave at most one torn last line; opening the log cuts it off, and `-
 only the trials without a record. A full disk leaves no torn line (the log is cut back to its
 last record). bench.json is written before the log and rewritten after every record; its
 per-cell `trials` are counted from the records, `timed` those whose cost it sums (a kill between
-a record and the rewrite leaves one untimed). The records' schema is `tfs_cli.trials`.
+a record and the rewrite leaves one untimed). The records are `tfs_cli.trials.TrialRecord`s.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from collections import Counter
@@ -23,7 +22,7 @@ from tfs_cli import __version__
 from tfs_cli.atomic import remove_temporaries, write_json
 from tfs_cli.bench.plan import BenchPlan
 from tfs_cli.errors import TfsError, file_error
-from tfs_cli.trials import cell_name, merge_plans, read_plan, read_records, trial_key
+from tfs_cli.trials import TrialRecord, cell_name, merge_plans, read_plan, read_records
 from tfs_cli.workspace import LATEST, PLAN, TRIALS
 
 if TYPE_CHECKING:
@@ -34,24 +33,18 @@ COST = ("setup_s", "sim_s", "policy_s")
 
 @dataclass
 class Outcome:
-    """How one trial went, and what it cost (s of this process's wall time)."""
+    """One trial as this process runs it: `result`, its record as far as the trial decides it (trial, seed,
+    score, success, stage, perturbation, failure, timeline; `TrialRecord.of` adds its cell and what follows
+    from the rest), and what only this process keeps: what it cost (s of this process's wall time)."""
 
-    trial: int
-    seed: int
-    score: float = 0.0
-    success: bool = False
-    stage: int = 0
-    perturbation_time: float | None = None     # s
-    recovery_time: float | None = None         # s
+    result: TrialRecord
     frames: int = 0
-    failure: str = ""
     setup_s: float = 0.0                       # build the cell, reset the task
     sim_s: float = 0.0                         # physics, sensors, rendering, scoring
     policy_s: float = 0.0                      # this row's share of the batched policy calls
     latencies: list[float] = field(default_factory=list)   # s, every policy call the trial took part in
     replans: list[float] = field(default_factory=list)     # s, those that re-planned
     episode: Episode | None = None             # the frames, when kept for a video
-    timeline: dict | None = None               # tfs_cli.bench.timeline.Timeline.as_record()
     batch: tuple[int, int] | None = None       # (first trial, rows) of the lockstep batch it ran in
 
 
@@ -69,11 +62,11 @@ class TrialLog:
         self.path = path
         self.fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
 
-    def append(self, record: dict) -> None:
+    def append(self, record: TrialRecord) -> None:
         """Write one line; on a write error (a full disk) cut the log back to its last record."""
         end = os.lseek(self.fd, 0, os.SEEK_END)
         try:
-            self._write((json.dumps(record) + "\n").encode())
+            self._write((record.to_json() + "\n").encode())
             os.fsync(self.fd)
         except OSError as exc:
             os.ftruncate(self.fd, end)
@@ -92,7 +85,7 @@ class TrialLog:
 
 
 def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int, int]], dict]:
-    """The log to append to, the trials already recorded (`tfs_cli.trials.trial_key`), and bench.json's
+    """The log to append to, the trials already recorded (`TrialRecord.key`), and bench.json's
     content for this run (a resumed run keeps the earlier plan's cells and cost). A folder that
     holds only what a failed start leaves (an empty log, temporaries) counts as new."""
     out = plan.out
@@ -111,7 +104,7 @@ def open_results(plan: BenchPlan) -> tuple[TrialLog, set[tuple[str, str, int, in
     write_json(out / PLAN, summary)
     log = TrialLog(out / TRIALS)
     point_latest(out)
-    return log, {trial_key(r) for r in records}, summary
+    return log, {r.key for r in records}, summary
 
 
 def _blank(path: Path) -> bool:
@@ -136,16 +129,16 @@ def _cell_cost(summary: dict, cell: str) -> dict:
     return entry
 
 
-def _recount(summary: dict, records: list[dict]) -> None:
+def _recount(summary: dict, records: list[TrialRecord]) -> None:
     """Set every cell's `trials` in bench.json's `cost` to its records in trials.jsonl."""
-    counts = Counter(cell_name(*trial_key(r)[:3]) for r in records)
+    counts = Counter(cell_name(*r.key[:3]) for r in records)
     for cell in [*summary["cost"], *counts]:
         _cell_cost(summary, cell)["trials"] = counts[cell]
 
 
-def add_cost(summary: dict, record: dict, cost: dict[str, float]) -> None:
+def add_cost(summary: dict, record: TrialRecord, cost: dict[str, float]) -> None:
     """Count a new record and add its cost (s) under its cell in bench.json's `cost`."""
-    cell = _cell_cost(summary, cell_name(*trial_key(record)[:3]))
+    cell = _cell_cost(summary, cell_name(*record.key[:3]))
     cell["trials"] += 1
     cell["timed"] += 1
     for key in COST:

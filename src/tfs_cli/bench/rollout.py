@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -34,6 +35,7 @@ from tfs_cli.sim.cell import Cell
 from tfs_cli.sim.loop import EpisodeLoop, Frame, Recording, SimulationUnstable
 from tfs_cli.sim.registry import make_task
 from tfs_cli.sim.sensors.camera import Camera
+from tfs_cli.trials import TrialRecord
 
 
 class CameraPool:
@@ -64,7 +66,7 @@ class Row:
 
     def __init__(self, index: int, trial: int, seed: int, spec: dict, sim_cfg: dict, cameras: CameraPool | None,
                  keep: bool, timeline_hz: int | None = None):
-        self.index, self.outcome = index, Outcome(trial, seed)
+        self.index, self.outcome = index, Outcome(TrialRecord(trial=trial, seed=seed))
         start = time.perf_counter()
         self.task = make_task(spec, seed)
         cell = Cell.build(sim_cfg, self.task.add_objects)
@@ -137,12 +139,11 @@ class Row:
 
     def end(self, failure: str) -> bool:
         out, task = self.outcome, self.task
-        out.failure = failure
-        out.score, out.stage = float(task.score), int(task.stage)
-        out.success = bool(task.success) and not failure
-        out.timeline = self.timeline.as_record() if self.timeline is not None and self.timeline.progress else None
-        if task.events:
-            out.perturbation_time, out.recovery_time = task.events[0].time, task.events[0].recovery_time
+        timeline = self.timeline.as_record() if self.timeline is not None and self.timeline.progress else None
+        times = (task.events[0].time, task.events[0].recovery_time) if task.events else (None, None)
+        out.result = replace(out.result, score=float(task.score), success=bool(task.success) and not failure,
+                             stage=int(task.stage), perturbation_time=times[0], recovery_time=times[1],
+                             failure=failure, timeline=timeline)
         if self.recording is not None and self.recording.frames:
             out.episode = self._episode()
         return True
@@ -151,8 +152,9 @@ class Row:
         arrays = self.recording.stack()
         arrays.update({"privileged/progress": np.array(self.progress, np.float32),
                        "privileged/stage": np.array(self.stages, np.int8)})
-        attrs = {"tfs_version": __version__, "task": self.task.spec["name"], "seed": self.outcome.seed,
-                 "score": self.outcome.score, "success": self.outcome.success, "failure": self.outcome.failure,
+        result = self.outcome.result
+        attrs = {"tfs_version": __version__, "task": self.task.spec["name"], "seed": result.seed,
+                 "score": result.score, "success": result.success, "failure": result.failure,
                  "events": [e.as_dict() for e in self.task.events]}
         return Episode(arrays, attrs)
 
@@ -184,12 +186,12 @@ def _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames, t
         try:
             rows.append(Row(len(rows), trial, seed, spec, sim_cfg, cameras, keep_frames, timeline_hz))
         except Exception as exc:                       # the trial cannot start: recorded, the others run
-            on_outcome(Outcome(trial, seed, failure=f"setup error: {type(exc).__name__}: {exc}"))
+            on_outcome(Outcome(TrialRecord(trial=trial, seed=seed, failure=f"setup error: {type(exc).__name__}: {exc}")))
     if not rows:
         return
     for row in rows:
         row.outcome.batch = (trials[0][0], len(trials))
-    seeds = [row.outcome.seed for row in rows]
+    seeds = [row.outcome.result.seed for row in rows]
     if getattr(policy, "privileged", False):
         policy.reset(seeds, [row.task for row in rows])
     else:
@@ -206,7 +208,7 @@ def _lockstep(policy, spec, sim_cfg, trials, on_outcome, cameras, keep_frames, t
             actions = np.asarray(policy.act(observation), np.float64).reshape(len(rows), 7)
         except Exception as exc:
             if len(rows) > 1:
-                raise _Rerun([(row.outcome.trial, row.outcome.seed) for row in running]) from exc
+                raise _Rerun([(row.outcome.result.trial, row.outcome.result.seed) for row in running]) from exc
             running[0].end(f"policy error: {type(exc).__name__}: {exc}")
             on_outcome(running[0].outcome)
             return

@@ -10,6 +10,7 @@ from tfs_cli.bench.jobs import Context
 from tfs_cli.bench.plan import BenchPlan, pending_jobs, pending_trials, resolve_checkpoints
 from tfs_cli.bench.records import COST, add_cost, open_results, save_summary
 from tfs_cli.bench.user import check_user_policies
+from tfs_cli.trials import TrialRecord
 
 
 @dataclass
@@ -22,7 +23,7 @@ class RunStats:
 
 
 def run_bench(plan: BenchPlan, on_start: Callable[[int], None] | None = None,
-              on_record: Callable[[dict], None] | None = None) -> RunStats:
+              on_record: Callable[[TrialRecord], None] | None = None) -> RunStats:
     """Run every trial of `plan` without a record. `on_start(pending trials)` is called once the
     checks have passed, `on_record(record)` after each new record is on disk."""
     plan.checkpoints = resolve_checkpoints(plan)           # every missing checkpoint named before anything runs
@@ -37,7 +38,7 @@ def run_bench(plan: BenchPlan, on_start: Callable[[int], None] | None = None,
     if on_start is not None:
         on_start(stats.pending)
 
-    def emit(record: dict, cost: dict[str, float]) -> None:
+    def emit(record: TrialRecord, cost: dict[str, float]) -> None:
         log.append(record)
         add_cost(summary, record, cost)
         save_summary(plan.out, summary)                     # bench.json's counts follow the records

@@ -5,9 +5,8 @@ from __future__ import annotations
 import os
 import time
 from collections import Counter, defaultdict
-from datetime import datetime
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console, Group
@@ -17,9 +16,10 @@ from rich.table import Table
 from rich.text import Text
 
 from tfs_cli.cli.common import Overrides, Preset
-from tfs_cli.config import load_preset
-from tfs_cli.errors import TfsError
 from tfs_cli.workspace import TRIALS, Workspace
+
+if TYPE_CHECKING:
+    from tfs_cli.trials import TrialRecord
 
 WORKSPACE = Workspace()
 
@@ -66,33 +66,11 @@ def bench(
     overrides: Overrides = None,
 ) -> None:
     """Roll out every method on every task setting for --trials paired trials; one JSON line per trial."""
-    from tfs_cli.bench.plan import BenchPlan, parse_list, plan_cells
+    from tfs_cli.bench.request import bench_plan
     from tfs_cli.bench.run import run_bench
-    from tfs_cli.bench.user import user_policy
-    from tfs_cli.sim.tasks.spec import load_task_spec, task_names
-    from tfs_cli.vocabulary import ABLATIONS, BASELINES, METHODS, OURS, SETTINGS
 
-    if backend not in ("local", "ray"):
-        raise TfsError(f"--backend {backend!r}: use local or ray")
-    if videos not in ("none", "failures", "all"):
-        raise TfsError(f"--videos {videos!r}: use failures, all or none")
-    if name and not policy:
-        raise TfsError("--name names a --policy: give the --policy too")
-    user = user_policy(policy, name) if policy else None
-    chosen = parse_list(methods or ("" if ablations or user else OURS), METHODS, "--methods")
-    chosen += [b for b in parse_list(baselines, BASELINES, "--baselines", BASELINES) if b not in chosen]
-    chosen += [user.name] if user else []
-    settings = parse_list(tasks, tuple(task_names()), "--tasks", SETTINGS)
-    cells = plan_cells(chosen, parse_list(ablations, ABLATIONS, "--ablations", ABLATIONS), settings)
-    if not cells:
-        raise TfsError("nothing to run: give --methods, --baselines or --ablations")
-    config = load_preset(preset, overrides or [])
-    sizes = config["bench"]
-    plan = BenchPlan(cells=cells, specs={s: load_task_spec(s) for s in dict.fromkeys(s for _, s in cells)},
-                     preset_name=preset, preset=config, out=_results_folder(out, resume), runs=runs,
-                     trials=trials or sizes["trials"], seed_base=sizes["seed_base"] if seed_base is None else seed_base,
-                     batch=sizes["batch"], workers=workers, backend=backend, ray_address=ray_address, videos=videos,
-                     resume=resume, policies={user.name: user} if user else {}, train_seed=train_seed)
+    plan = bench_plan(methods, baselines, ablations, policy, name, tasks, trials, runs, out, workers, backend,
+                      ray_address, videos, resume, train_seed, seed_base, preset, overrides)
     console = Console()
     board = _Board(plan)
     live = Live(console=console, refresh_per_second=2)
@@ -107,7 +85,7 @@ def bench(
         live.update(board.render())
         live.start()
 
-    def on_record(record: dict) -> None:
+    def on_record(record: TrialRecord) -> None:
         board.add(record)
         live.update(board.render())
 
@@ -118,16 +96,6 @@ def bench(
         if shown and not console.is_terminal:
             console.line()                       # rich ends a non-terminal live frame without a newline
     _summary(console, plan, board, stats)
-
-
-def _results_folder(out: Path | None, resume: bool) -> Path:
-    if out is not None:
-        return out
-    if resume:
-        if not WORKSPACE.latest.exists():
-            raise TfsError("nothing to resume: results/latest does not exist; give --out")
-        return WORKSPACE.latest.resolve()
-    return WORKSPACE.results / datetime.now().strftime("%Y%m%d-%H%M%S")
 
 
 class _Board:
@@ -143,7 +111,7 @@ class _Board:
         from tfs_cli.trials import read_records
 
         for record in read_records(self.plan.out / TRIALS)[0]:
-            self.scores[record["method"], record["setting"]].append(record["score"])
+            self.scores[record.method, record.setting].append(record.score)
         self.started, self.pending = time.perf_counter(), pending
 
     def _cell(self, method: str, setting: str) -> str:
@@ -153,11 +121,11 @@ class _Board:
         mean = f"{100 * sum(scores) / len(scores):.0f}%" if scores else "–"
         return mean if len(scores) >= trials else f"{mean} [dim]{len(scores)}/{trials}[/]"
 
-    def add(self, record: dict) -> None:
-        self.scores[record["method"], record["setting"]].append(record["score"])
+    def add(self, record: TrialRecord) -> None:
+        self.scores[record.method, record.setting].append(record.score)
         self.new += 1
-        if record["failure"] and record["failure"] != "timeout":
-            self.failures[record["failure"].split(":")[0]] += 1
+        if record.failure and record.failure != "timeout":
+            self.failures[record.failure.split(":")[0]] += 1
 
     def render(self) -> Group:
         """Mean score and trials done per cell; the longer of methods and settings runs down the rows."""

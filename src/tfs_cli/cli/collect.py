@@ -13,9 +13,6 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from tfs_cli.cli.common import Overrides, Preset
-from tfs_cli.config import load_preset
-from tfs_cli.errors import TfsError
-from tfs_cli.workspace import Workspace
 
 
 def collect(
@@ -35,24 +32,17 @@ def collect(
     overrides: Overrides = None,
 ) -> None:
     """Record scripted-expert episodes of a task setting into HDF5 files with a manifest."""
-    from tfs_cli.collect import CollectPlan
     from tfs_cli.collect import collect as run
-    from tfs_cli.sim.tasks.spec import load_task_spec
+    from tfs_cli.collect import collect_plan
 
-    spec = load_task_spec(task)
-    sim_cfg = load_preset(preset, overrides or [])["sim"]
-    out = out or Workspace().dataset(spec["name"])
-    if out.exists() and not out.is_dir():
-        raise TfsError(f"--out {out} is a file: give a folder")
-    plan = CollectPlan(spec=spec, sim_cfg=sim_cfg, preset=preset, out=out, episodes=episodes, base_seed=seed,
-                       workers=workers, rgb=not no_rgb, keep_failures=keep_failures, resume=resume)
+    plan = collect_plan(task, episodes, out, preset, overrides, seed, workers, resume, keep_failures, rgb=not no_rgb)
     console = Console()
     started, sim_seconds = time.perf_counter(), [0.0]
     columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[rate]:.2f} ep/s · success {task.fields[success]} · {task.fields[rt]:.1f}x real time"),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
     with Progress(*columns, console=console) as bar:
-        progress = bar.add_task(spec["name"], total=episodes, rate=0.0, success="–", rt=0.0)
+        progress = bar.add_task(plan.spec["name"], total=episodes, rate=0.0, success="–", rt=0.0)
 
         def on_episode(manifest, attrs) -> None:
             counts = manifest.counts()
@@ -63,7 +53,7 @@ def collect(
                        success=f"{counts['successes']}/{counts['attempts']}", rt=sim_seconds[0] / wall)
 
         manifest = run(plan, on_episode)
-    _summary(console, manifest, out, time.perf_counter() - started, sim_seconds[0])
+    _summary(console, manifest, plan.out, time.perf_counter() - started, sim_seconds[0])
 
 
 def _summary(console: Console, manifest, out: Path, wall: float, sim_seconds: float) -> None:

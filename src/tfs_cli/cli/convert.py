@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Annotated
 
@@ -10,10 +9,8 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+from tfs_cli.data.convert import FORMATS
 from tfs_cli.errors import TfsError
-
-FORMATS = ("store", "lerobot", "robomimic", "zarr")
-SUFFIXES = {"store": ".h5", "lerobot": "", "robomimic": ".hdf5", "zarr": ".zarr"}
 
 
 def convert(
@@ -32,41 +29,21 @@ def convert(
     seed: Annotated[int, typer.Option("--seed", help="Seed of the train/valid split.")] = 0,
 ) -> None:
     """Convert datasets to another format; written atomically."""
-    from tfs_cli.data.export import export_robomimic, export_zarr
-    from tfs_cli.data.store import build_store, episode_files
+    from tfs_cli.data.convert import conversion_episodes, convert_datasets
 
     if source_format is not None:
         _import(sources, source_format, mapping, out)
         return
-    if to not in FORMATS:
-        raise TfsError(f"unknown format {to!r}: use one of {', '.join(FORMATS)}")
-    for source in sources:
-        if not source.is_dir():
-            raise TfsError(f"{source} is not a dataset folder")
-    if to == "lerobot" and out.suffix:
-        raise TfsError(f"--out {out} must be a folder name without a suffix for --to lerobot")
-    if to != "lerobot" and out.suffix != SUFFIXES[to]:
-        raise TfsError(f"--out {out} must end in {SUFFIXES[to]} for --to {to}")
-    check_out(out, folder=to in ("lerobot", "zarr"))
-    total = sum(len(episode_files(s)) for s in sources)
+    total = conversion_episodes(sources, to, out)
     with Progress(TextColumn("converting"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn()) as bar:
         task = bar.add_task("", total=total)
-        step = lambda: bar.advance(task)  # noqa: E731
-        if to == "store":
-            summary = build_store(sources, out, valid_ratio, seed, step)
-        elif to == "lerobot":
-            from tfs_cli.data.lerobot import export_lerobot
-
-            summary = export_lerobot(sources, out, step)
-        elif to == "robomimic":
-            summary = export_robomimic(sources, out, valid_ratio, seed, step)
-        else:
-            summary = export_zarr(sources, out, step)
-    Console().print(f"wrote {out}: " + ", ".join(f"{v} {k}" for k, v in summary.items()))
+        line = convert_datasets(sources, to, out, valid_ratio, seed, lambda: bar.advance(task))
+    Console().print(line)
 
 
 def _import(sources: list[Path], source_format: str, mapping: Path | None, out: Path) -> None:
     from tfs_cli.data.importer import import_folder, load_mapping
+    from tfs_cli.data.paths import check_out
 
     if source_format != "hdf5":
         raise TfsError(f"unknown --from {source_format!r}: use hdf5")
@@ -82,17 +59,3 @@ def _import(sources: list[Path], source_format: str, mapping: Path | None, out: 
         manifest, new = import_folder(sources[0], spec, out, step)
     counts = manifest.counts()
     Console().print(f"wrote {out}: {new} new, {counts['episodes']} episodes, {counts['frames']} frames (validated)")
-
-
-def check_out(out: Path, folder: bool) -> None:
-    """A TfsError unless `out` can be written: not an existing file where a folder goes (`folder`) or the
-    reverse, and its nearest existing parent a folder this process may write in (rename there)."""
-    if out.exists() and out.is_dir() != folder:
-        kind, wanted = ("file", "folder") if folder else ("folder", "file")
-        raise TfsError(f"--out {out} is a {kind}, expected a {wanted}: remove it or choose another --out")
-    parent = next(p for p in out.absolute().parents if p.exists())
-    if not parent.is_dir():
-        raise TfsError(f"--out {out} cannot be created: {parent} is a file, not a folder; choose another --out")
-    for place in (parent, out) if folder and out.is_dir() else (parent,):
-        if not os.access(place, os.W_OK | os.X_OK):
-            raise TfsError(f"--out {out} cannot be written: {place} is read-only for this user; choose another --out")

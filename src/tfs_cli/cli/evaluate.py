@@ -2,16 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated
 
 import typer
 from rich.console import Console
-
-from tfs_cli.cli.common import store_file
-from tfs_cli.errors import TfsError
-from tfs_cli.workspace import MODEL
 
 eval_app = typer.Typer(no_args_is_help=True, help="Evaluate trained models.")
 
@@ -26,23 +21,10 @@ def eval_wm(
                                           "a Wiping episode) and Fig. 5(b) (t-SNE of the primitives) into this "
                                           "folder.")] = None,
 ) -> None:
-    from tfs_cli.atomic import write_json
-    from tfs_cli.evaluate.wm import eval_wm as run_eval
+    from tfs_cli.evaluate.run import evaluate_wm
 
-    if not (ckpt / MODEL).exists():
-        raise TfsError(f"{ckpt} holds no trained model ({MODEL}): train one with `tfs train wm`")
-    if split not in ("valid", "train"):
-        raise TfsError("--split must be valid or train")
-    store_file(data)
-    metrics = run_eval(ckpt, data, split)
-    Console().print(json.dumps({k: v for k, v in metrics.items() if k != "window_mse"}, indent=2))
-    if figures is not None:
-        from tfs_cli.evaluate.figures import describe_wm_figures, wm_figures
-
-        for line in describe_wm_figures(wm_figures(ckpt, data, figures), data, figures):
-            Console().print(line)
-    if as_json is not None:                      # last: the pipeline takes it for the evaluation's end
-        write_json(as_json, metrics)
+    for line in evaluate_wm(ckpt, data, split, as_json, figures):
+        Console().print(line)
 
 
 @eval_app.command("policy", help="Fig. 6: the policy's tactile-guided gate over one episode's tactile resultant.")
@@ -54,6 +36,7 @@ def eval_policy(
     task: Annotated[str, typer.Option("--task",
                                       help="Task setting of the episode (held out when possible).")] = "wiping_p",
 ) -> None:
+    from tfs_cli.data.paths import store_file
     from tfs_cli.evaluate.figures import describe_policy_figure, policy_figure
 
     store_file(data)

@@ -11,36 +11,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from tfs_cli.errors import TfsError
-from tfs_cli.workspace import EVAL, TRIALS, Workspace
-
-DEFAULT_RESULTS = Workspace().latest
-SUFFIXES = {".md": "markdown", ".tex": "latex", ".csv": "csv", ".html": "html", ".htm": "html"}
-
-
-def _format(fmt: str | None, out: Path | None) -> str:
-    from tfs_cli.report.render import FORMATS
-
-    if fmt is None:
-        return SUFFIXES.get(out.suffix.lower(), "markdown") if out else "markdown"
-    if fmt not in FORMATS:
-        raise TfsError(f"--format {fmt} is not one of {', '.join(FORMATS)}")
-    return fmt
-
-
-def _archived_evals(sources: list[Path]) -> list[Path]:
-    """The world-model evaluations a results folder archived (`tfs archive`: runs/wm/*/eval.json)."""
-    return sorted(p for folder in sources for p in (folder / "runs" / "wm").glob(f"*/{EVAL}"))
-
-
-def _sources(results: list[Path] | None, wm_eval: list[Path]) -> list[Path]:
-    if results:
-        return results
-    if not DEFAULT_RESULTS.exists():
-        if wm_eval:
-            return []
-        raise TfsError(f"{DEFAULT_RESULTS} does not exist: give result folders, e.g. `tfs report results/<name>`, "
-                       "or run the benchmark first")
-    return [DEFAULT_RESULTS]
+from tfs_cli.workspace import Workspace
 
 
 def report(
@@ -69,73 +40,16 @@ def report(
                                            "trials per failure class, per setting.")] = False,
 ) -> None:
     """Tables I–III, inference rates and (--paired) significance tests, with 95% intervals."""
-    from tfs_cli import vocabulary
-    from tfs_cli.atomic import atomic_path
-    from tfs_cli.report import tables as t
-    from tfs_cli.report.behaviour import failure_chart, progress_chart
-    from tfs_cli.report.figures import table_chart
-    from tfs_cli.report.records import Records, load_records
-    from tfs_cli.report.render import render
-    from tfs_cli.report.wmeval import load_wm_evals
+    from tfs_cli.report.document import write_report
 
-    fmt = _format(fmt, out)
-    if metric not in ("score", "success"):
-        raise TfsError(f"--metric {metric} is not one of score, success")
-    sources = _sources(results, wm_eval or [])
-    wm_eval = wm_eval or _archived_evals(sources)
-    with_trials = [s for s in sources if not (s.is_dir() and not (s / TRIALS).exists() and _archived_evals([s]))]
-    records = load_records(with_trials) if with_trials else Records([], [])     # an archive may hold Table II only
-    evals, wm_warnings = load_wm_evals(wm_eval)
-    trials = records.trials
-    if not trials and not evals:
-        raise TfsError(f"{', '.join(map(str, sources))}: no trial records yet: let the benchmark finish a trial, "
-                       "or give other result folders")
-    methods = {x.method for x in trials if x.setting in vocabulary.SETTINGS}
-    tables = []
-    table1 = table3 = None
-    if methods - set(vocabulary.ABLATIONS):                 # the Table I methods, expert, references, user policies
-        table1 = t.table_one(trials, metric, with_paper)
-        tables += [table1, t.table_perturbation(trials, table1)]
-        tables += [t.table_paired(trials, table1, metric)] if paired else []
-    if evals:
-        tables.append(t.table_two(evals, with_paper))
-        claims = t.table_two_paired(evals) if paired else None
-        tables += [claims] if claims else []
-    if methods & set(vocabulary.ABLATIONS):
-        table3 = t.table_three(trials, metric, with_paper)
-        tables += [table3, t.table_perturbation(trials, table3)]
-        tables += [t.table_paired(trials, table3, metric)] if paired else []
-    tables += [t.table_failures(trials)] if failures and trials else []
-    rates = t.table_rates(trials, with_paper)
-    tables += [rates] if rates else []
-
+    written = write_report(results, fmt, with_paper, paired, out, figures, wm_eval, metric, failures)
     err = Console(stderr=True, highlight=False, soft_wrap=True)
-    for warning in records.warnings + wm_warnings + t.unknown_names(trials):
-        err.print(f"[yellow]warning:[/] {escape(warning)}")
-    images: dict[str, bytes] = {}
-    if figures is not None:
-        if table1 is None:
-            err.print("[yellow]warning:[/] no Table I records, so no bar chart")
-        else:
-            png, pdf = table_chart(table1, figures)
-            images[table1.title] = png.read_bytes()
-            err.print(f"wrote {escape(str(png))}, {escape(str(pdf))}")
-        for title, paths in (("How the trials ended", failure_chart(trials, figures)),
-                             ("Completion over time", progress_chart(trials, figures))):
-            if paths is None:
-                err.print("[yellow]warning:[/] no record holds a timeline (benched before records carried one), so no progress plot")
-                continue
-            images[title] = paths[0].read_bytes()
-            err.print(f"wrote {escape(str(paths[0]))}, {escape(str(paths[1]))}")
-    preamble = [f"{len(trials)} trials from {', '.join(map(str, sources))}" if sources else "no trial records"]
-    preamble += [f"world-model evaluations: {', '.join(map(str, wm_eval))}"] if wm_eval else []
-    text = render(tables, fmt, preamble, images)
+    for warning, note in written.notes:
+        err.print(f"[yellow]warning:[/] {escape(note)}" if warning else escape(note))
     if out is None:
-        sys.stdout.write(text)
+        sys.stdout.write(written.text)
         return
-    with atomic_path(out) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    err.print(f"wrote {escape(str(out))} ({len(tables)} tables, {fmt})")
+    err.print(f"wrote {escape(str(out))} ({written.tables} tables, {written.fmt})")
 
 
 def archive(

@@ -21,7 +21,7 @@ class EnvEpisode:
         self.rgb = rgb
         self.row = Row(index, 0, seed, spec, sim_cfg, cameras if rgb else None, keep=False)
         if self.row.observe(rgb):
-            raise RuntimeError(f"seed {seed} cannot start: {self.row.outcome.failure}")
+            raise RuntimeError(f"seed {seed} cannot start: {self.row.outcome.result.failure}")
         self.ended = False
         self.score = float(self.row.task.score)      # the completion score after the last frame, [0, 1]
 
@@ -34,12 +34,12 @@ class EnvEpisode:
     @property
     def terminated(self) -> bool:
         """Ended by success or by a failure (non-finite action, unstable simulation, simulation error)."""
-        return self.ended and self.row.outcome.failure != "timeout"
+        return self.ended and self.row.outcome.result.failure != "timeout"
 
     @property
     def truncated(self) -> bool:
         """Ended at the task's horizon."""
-        return self.ended and self.row.outcome.failure == "timeout"
+        return self.ended and self.row.outcome.result.failure == "timeout"
 
     def step(self, action: np.ndarray) -> float:
         """Run one frame with the 7-D `action` and observe the next; the reward is the score's increase."""
@@ -53,9 +53,9 @@ class EnvEpisode:
     def info(self) -> dict:
         """score in [0, 1], stage, success, failure ("" while running, else the bench's reason) and, once
         they happen, the perturbation's start and recovery times (s)."""
-        task, outcome = self.row.task, self.row.outcome
-        info = {"score": self.score, "stage": int(task.stage), "success": outcome.success,
-                "failure": outcome.failure}
+        task, result = self.row.task, self.row.outcome.result
+        info = {"score": self.score, "stage": int(task.stage), "success": result.success,
+                "failure": result.failure}
         if task.events:
             info["perturbation_time"] = float(task.events[0].time)
             if task.events[0].recovery_time is not None:

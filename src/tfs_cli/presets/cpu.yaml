@@ -63,6 +63,7 @@ train_wm:
   val_batches: 8
   memory_gb: 8.0           # GiB the training windows may hold; above it they are read in blocks of episodes (tfs_cli.train.blocks)
   seed: 0
+  log: none               # also send the metrics to: tensorboard (<run>/tensorboard) or wandb (<run>/wandb, offline)
 policy:                    # the policies (methods/tacforesight and the baselines); the paper's sizes in paper.yaml
   vision:
     name: small_cnn        # small_cnn (trained), resnet18 (trained, GroupNorm), dinov2_small (frozen, cached) or
@@ -107,6 +108,7 @@ train_policy:
   val_batches: 4
   memory_gb: 8.0           # GiB the training samples may hold; above it they are read in blocks of episodes
   seed: 0
+  log: none               # also send the metrics to: tensorboard (<run>/tensorboard) or wandb (<run>/wandb, offline)
 train_vision:              # `tfs train vision` (train/vision.py): the frozen in-domain camera encoder (spatial_ae)
   steps: 3000
   batch: 64
@@ -121,6 +123,7 @@ train_vision:              # `tfs train vision` (train/vision.py): the frozen in
   reconstruction_weight: 1.0   # weight of the reconstruction MSE (the spatial autoencoder's objective)
   pose_weight: 0.0         # weight of the objects' poses in the TCP frame, standardised MSE (simulator labels; 0: none)
   seed: 0
+  log: none               # also send the metrics to: tensorboard (<run>/tensorboard) or wandb (<run>/wandb, offline)
 bench:                     # `tfs bench` (bench/); docs/benchmark.md
   trials: 20               # trials per method and task setting (the paper's 20)
   seed_base: 100000        # trial k of every setting runs seed seed_base + k (collect's seeds start at 0)
@@ -165,13 +168,15 @@ baselines:                 # the five baselines (docs/methods.md); their encoder
     inference_steps: 10    # DDIM denoising steps per latent at run time, eta 0
     feedback: wrench       # fast feedback of the decoder: wrench (6-D, normalised frame mean) or tactile (PCA)
     pca_dims: 15           # tactile PCA components (with feedback tactile)
+    pca_frames: 50000      # at most this many training frames (evenly spaced over every episode) fit the PCA when
+                           # the training frames exceed train_policy.memory_gb; below it, every frame
     downsample: 4          # r, action steps per latent step (a power of two dividing policy.horizon)
     latent_channels: 4     # C, channels per latent step (at most 7)
     encoder_channels: 64   # width of the action encoder's 1-D convolutions
     decoder_hidden: 64     # GRU width of the decoder
     kl_weight: 1.0e-4      # weight of the mean per-element KL to N(0, I) beside the L1 reconstruction
     latent_weight: 1.0     # weight of the latent-diffusion epsilon MSE in the joint loss
-pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chain collects, trains and benchmarks
+pipeline:                  # `tfs pipeline` (pipeline/plan.py): what the whole chain collects, trains and benchmarks
   episodes: 150            # demos per task setting (perturbation settings: recovery demos); the rounds whose
                            # policies learned used 144–160 (docs/results.md)
   primitives: 100          # press / twist / slide episodes for the world model
@@ -203,7 +208,7 @@ pipeline:                  # `tfs pipeline` (cli/stages.py): what the whole chai
   expert: true             # bench the scripted experts too (the ceiling row)
   workers: 2               # processes for collect and bench, and trainings run side by side (one thread each)
   references: [zero, mean, replay]   # the blind reference rows benched beside the expert (docs/benchmark.md)
-  estimate:                # fixed seconds of the small stages; everything else is measured (tfs_cli.cli.calibration)
+  estimate:                # fixed seconds of the small stages; everything else is measured (tfs_cli.pipeline.calibration)
     validate_s: 2.0
     convert_frame_s: 0.00065  # per frame written into the training store (584,749 frames in 373 s, 12-18, Zen 3)
     job_start_s: 8.0       # a training job's process: start, imports, reading its store

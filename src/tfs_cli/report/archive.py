@@ -31,7 +31,7 @@ from pathlib import Path
 
 from tfs_cli.data.manifest import MANIFEST
 from tfs_cli.errors import TfsError
-from tfs_cli.trials import cell_name, merge_plans, read_plan, trial_key
+from tfs_cli.trials import cell_name, merge_plans, read_lines, read_plan
 from tfs_cli.workspace import CONFIG, EVAL, FIGURES, METRICS, MODEL, PLAN, STATE, TRAIN_WEIGHTS, TRIALS, Workspace
 
 RUN_FILES = (CONFIG, METRICS, EVAL, f"{FIGURES}/fig5a.json", f"{FIGURES}/fig5b.json")   # a run's records
@@ -75,16 +75,16 @@ def bench_folders(results: Path) -> list[Path]:
 
 def _copy_bench(results: Path, tmp: Path) -> int:
     """trials.jsonl and bench.json from the bench folders of `results` (several: their trials one after
-    the other, their plans merged); the trials they hold."""
+    the other, their plans merged); the trials they hold. Each trial's line is checked and copied as it
+    stands (`tfs_cli.trials.read_lines`)."""
     folders = bench_folders(results)
-    if len(folders) == 1:
-        for name in (TRIALS, PLAN):
-            if (folders[0] / name).exists():
-                shutil.copy2(folders[0] / name, tmp / name)
-    elif folders:
-        with (tmp / TRIALS).open("w") as trials:
-            for folder in folders:
-                trials.writelines(f"{line}\n" for line in (folder / TRIALS).read_text().splitlines() if line.strip())
+    if not folders:
+        return 0
+    lines = [line for folder in folders for line, _ in read_lines(folder / TRIALS)[0]]
+    (tmp / TRIALS).write_text("".join(f"{line}\n" for line in lines))
+    if len(folders) == 1 and (folders[0] / PLAN).exists():
+        shutil.copy2(folders[0] / PLAN, tmp / PLAN)
+    elif len(folders) > 1:
         plans = [read_plan(folder / PLAN) for folder in folders]
         for key in ("preset", "seed_base"):
             for folder, plan in zip(folders[1:], plans[1:], strict=True):
@@ -93,9 +93,7 @@ def _copy_bench(results: Path, tmp: Path) -> int:
                                    f"{plans[0][key]!r}: one archive holds one configuration, archive them apart")
         merged = functools.reduce(lambda old, new: merge_plans(old, new, results), plans)
         (tmp / PLAN).write_text(json.dumps(merged, indent=2) + "\n")
-    if not (tmp / TRIALS).exists():
-        return 0
-    return sum(1 for line in (tmp / TRIALS).read_text().splitlines() if line.strip())
+    return len(lines)
 
 
 def _copy_records(workdir: Path, results: Path, tmp: Path) -> dict[str, int]:
@@ -179,8 +177,8 @@ def check_store(records: Path, store: Path) -> None:
 def _keep_old(out: Path, tmp: Path) -> None:
     """Add to the archive being written at `tmp` what the existing archive `out` holds and `tmp` lacks:
     the trials of the cells `tmp` has none of (their plan merged in) and every other file."""
-    new_cells = {trial_key(t)[:3] for t in _trial_lines(tmp / TRIALS)}          # (method, setting, training seed)
-    kept = [t for t in _trial_lines(out / TRIALS) if trial_key(t)[:3] not in new_cells]
+    new_cells = {record.key[:3] for _, record in read_lines(tmp / TRIALS)[0]}     # (method, setting, training seed)
+    kept = [line for line, record in read_lines(out / TRIALS)[0] if record.key[:3] not in new_cells]
     if kept:
         old_plan = read_plan(out / PLAN)
         names = {cell_name(*cell) for cell in new_cells}
@@ -191,17 +189,12 @@ def _keep_old(out: Path, tmp: Path) -> None:
         plan = merge_plans(old_plan, read_plan(tmp / PLAN), out) if (tmp / PLAN).exists() else old_plan
         (tmp / PLAN).write_text(json.dumps(plan, indent=2) + "\n")
         with (tmp / TRIALS).open("a") as trials:
-            trials.writelines(json.dumps(t) + "\n" for t in kept)
+            trials.writelines(f"{line}\n" for line in kept)
     for path in sorted(out.rglob("*")):
         target = tmp / path.relative_to(out)
         if path.is_file() and path.name not in (TRIALS, PLAN) and (not target.exists() or _longer(path, target)):
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(path, target)
-
-
-def _trial_lines(path: Path) -> list[dict]:
-    """The trials of a trials.jsonl as they stand (`tfs report` checks them)."""
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.exists() else []
 
 
 def _longer(old: Path, new: Path) -> bool:
@@ -250,7 +243,7 @@ def archive(workdir: Path, results: Path, out: Path, carried: list[Path] = ()) -
                            "give the working folder the pipeline ran in")
         if out.is_dir():
             _keep_old(out, tmp)
-            counts["trials"] = len(_trial_lines(tmp / TRIALS))
+            counts["trials"] = len(read_lines(tmp / TRIALS)[0])
         old = out.with_name(f".{out.name}.old-{os.getpid()}")
         if out.exists():
             out.rename(old)

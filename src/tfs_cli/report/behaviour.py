@@ -16,22 +16,21 @@ from pathlib import Path
 import numpy as np
 
 from tfs_cli.plots import plt, save_figures
-from tfs_cli.report.records import Trial
-from tfs_cli.trials import FAILURE_CLASSES
+from tfs_cli.trials import FAILURE_CLASSES, TrialRecord
 from tfs_cli.vocabulary import SETTINGS, TITLES
 
 CLASS_COLOURS = {"success": "#31a354", "error": "#252525", "no_contact": "#bdbdbd", "stalled_before_trigger": "#e6550d",
                  "lost_contact": "#9e9ac8", "stalled": "#fdae6b", "slow": "#6baed6", "timeout": "#f0f0f0"}
 
 
-def _ordered(trials: list[Trial]) -> tuple[list[str], list[str]]:
+def _ordered(trials: list[TrialRecord]) -> tuple[list[str], list[str]]:
     """The settings (Table I's order, then any other) and methods (first seen) the trials hold."""
     settings = [s for s in SETTINGS if any(t.setting == s for t in trials)]
     settings += sorted({t.setting for t in trials} - set(settings))
     return settings, list(dict.fromkeys(t.method for t in trials))
 
 
-def failure_counts(trials: list[Trial]) -> dict[tuple[str, str], Counter]:
+def failure_counts(trials: list[TrialRecord]) -> dict[tuple[str, str], Counter]:
     """(method, setting) → how many of its trials ended in each failure class."""
     counts: dict[tuple[str, str], Counter] = defaultdict(Counter)
     for trial in trials:
@@ -48,7 +47,7 @@ def _grid(count: int) -> tuple[plt.Figure, np.ndarray]:
     return fig, axes.flat
 
 
-def failure_chart(trials: list[Trial], out_dir: Path, stem: str = "failure_modes") -> list[Path]:
+def failure_chart(trials: list[TrialRecord], out_dir: Path, stem: str = "failure_modes") -> list[Path]:
     """Write `stem`.png/.pdf: per setting, each method's trials split into failure classes (fractions)."""
     settings, methods = _ordered(trials)
     counts = failure_counts(trials)
@@ -74,7 +73,7 @@ def failure_chart(trials: list[Trial], out_dir: Path, stem: str = "failure_modes
     return save_figures(fig, out_dir, stem)
 
 
-def mean_progress(trials: list[Trial], horizon_s: float) -> tuple[np.ndarray, np.ndarray]:
+def mean_progress(trials: list[TrialRecord], horizon_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Times (s) and the mean completion score over `trials` (each with a timeline at one rate), a trial
     that ended before `horizon_s` holding its last score."""
     hz = trials[0].timeline["hz"]
@@ -86,7 +85,7 @@ def mean_progress(trials: list[Trial], horizon_s: float) -> tuple[np.ndarray, np
     return times, np.mean(rows, axis=0)
 
 
-def progress_chart(trials: list[Trial], out_dir: Path, stem: str = "progress") -> list[Path] | None:
+def progress_chart(trials: list[TrialRecord], out_dir: Path, stem: str = "progress") -> list[Path] | None:
     """Write `stem`.png/.pdf of the mean completion score over time per method and setting; None when no
     record holds a timeline."""
     timed = [t for t in trials if t.timeline]

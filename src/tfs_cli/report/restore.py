@@ -16,7 +16,6 @@ is deterministic, on any x86-64 host: `tfs_cli` pins numpy's SIMD kernels).
 
 from __future__ import annotations
 
-import json
 import shutil
 from collections import defaultdict
 from pathlib import Path
@@ -24,7 +23,7 @@ from pathlib import Path
 from tfs_cli.atomic import atomic_path, write_json
 from tfs_cli.errors import TfsError
 from tfs_cli.report.archive import CARRY, RUN_FILES, WEIGHTS
-from tfs_cli.trials import cell_name, read_plan, read_records, trial_key
+from tfs_cli.trials import cell_name, read_lines, read_plan
 from tfs_cli.workspace import MODEL, PLAN, STATE, TRIALS, Workspace
 
 
@@ -45,14 +44,14 @@ def _cell_plan(plan: dict, method: str, setting: str, seed: int) -> dict:
 def restore_cells(records: Path, workdir: Path) -> int:
     """Write the records' trials into the pipeline's cell folders that hold none; the trials restored. A cell
     with fewer trials than the plan's is left out: its policy is trained again, and one cell's trials come
-    from one checkpoint, so it is benched again whole."""
-    records_trials, _ = read_records(records / TRIALS)
-    if not records_trials:
+    from one checkpoint, so it is benched again whole. Each trial's line is copied as it stands."""
+    lines, _ = read_lines(records / TRIALS)
+    if not lines:
         return 0
     plan = read_plan(records / PLAN)
-    by_cell: dict[tuple[str, str, int], list[dict]] = defaultdict(list)
-    for record in records_trials:
-        by_cell[trial_key(record)[:3]].append(record)
+    by_cell: dict[tuple[str, str, int], list[str]] = defaultdict(list)
+    for line, record in lines:
+        by_cell[record.key[:3]].append(line)
     restored = 0
     for (method, setting, seed), cell_trials in by_cell.items():
         folder = Workspace.under(workdir).bench_cell(method, setting, seed)
@@ -61,7 +60,7 @@ def restore_cells(records: Path, workdir: Path) -> int:
         folder.mkdir(parents=True, exist_ok=True)
         write_json(folder / PLAN, _cell_plan(plan, method, setting, seed))
         with atomic_path(folder / TRIALS) as tmp:
-            tmp.write_text("".join(json.dumps(r) + "\n" for r in cell_trials))
+            tmp.write_text("".join(f"{line}\n" for line in cell_trials))
         restored += len(cell_trials)
     return restored
 

@@ -21,7 +21,7 @@ from tfs_cli.report.cells import (
     seeded_cell,
     spread_cell,
 )
-from tfs_cli.report.records import Trial
+from tfs_cli.trials import TrialRecord
 from tfs_cli.vocabulary import (
     ABLATION_SETTINGS,
     ABLATIONS,
@@ -42,7 +42,7 @@ from tfs_cli.vocabulary import (
 RATE_ROWS = (*TABLE_I_METHODS, *ABLATIONS, *UNRANKED)  # the inference-rate table's row order
 
 
-def _values(trials: list[Trial], metric: str) -> np.ndarray:
+def _values(trials: list[TrialRecord], metric: str) -> np.ndarray:
     """Per-trial values of a cell. In a perturbation setting the paper counts a trial only if the
     policy recovers and completes, so its completion score is the success (0 or 1); metric
     "completion" reads the completion score there too (the companion table of `table_perturbation`)."""
@@ -51,18 +51,24 @@ def _values(trials: list[Trial], metric: str) -> np.ndarray:
                      for t in trials])
 
 
-def _seed_values(trials: list[Trial], metric: str) -> list[np.ndarray]:
+def _seed_values(trials: list[TrialRecord], metric: str) -> list[np.ndarray]:
     """A cell's values per training seed, seeds in ascending order."""
-    seeds = sorted({t.train_seed for t in trials})
-    return [_values([t for t in trials if t.train_seed == seed], metric) for seed in seeds]
+    seeds = sorted({_pair(t)[0] for t in trials})
+    return [_values([t for t in trials if _pair(t)[0] == seed], metric) for seed in seeds]
 
 
-def user_rows(trials: list[Trial]) -> list[str]:
+def _pair(trial: TrialRecord) -> tuple[int, int]:
+    """What matches two methods' trials in a paired test: the training seed (0 also: none, or not recorded),
+    then the bench seed."""
+    return trial.train_seed or 0, trial.seed
+
+
+def user_rows(trials: list[TrialRecord]) -> list[str]:
     """Methods the package does not name (`tfs bench --policy`) with records on Table I's settings, sorted."""
     return sorted({t.method for t in trials if t.setting in SETTINGS} - set(TITLES))
 
 
-def unranked_rows(trials: list[Trial], settings) -> list[str]:
+def unranked_rows(trials: list[TrialRecord], settings) -> list[str]:
     """The expert and reference methods with records on `settings`, in UNRANKED's order."""
     present = {t.method for t in trials if t.setting in settings}
     return [m for m in UNRANKED if m in present]
@@ -80,8 +86,8 @@ REFERENCE_NOTE = ("Reference rows (not ranked): Hold still sends the action that
                   "a column where they come near the learned methods does not measure closed-loop skill.")
 
 
-def group_trials(trials: list[Trial]) -> dict[tuple[str, str], list[Trial]]:
-    grouped: dict[tuple[str, str], list[Trial]] = defaultdict(list)
+def group_trials(trials: list[TrialRecord]) -> dict[tuple[str, str], list[TrialRecord]]:
+    grouped: dict[tuple[str, str], list[TrialRecord]] = defaultdict(list)
     for trial in trials:
         grouped[trial.method, trial.setting].append(trial)
     return grouped
@@ -94,7 +100,7 @@ def _interval_note(metric: str) -> str:
             "(ties all bold); –: no trials.")
 
 
-def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = False) -> Table:
+def table_one(trials: list[TrialRecord], metric: str = "score", with_paper: bool = False) -> Table:
     """Paper Table I: the baselines, Ours and any user policies (ranked) on the five nominal and three
     perturbation settings, plus averages; the expert and reference rows below them."""
     grouped = group_trials(trials)
@@ -141,7 +147,7 @@ def table_one(trials: list[Trial], metric: str = "score", with_paper: bool = Fal
     return table
 
 
-def table_perturbation(trials: list[Trial], base: Table) -> Table:
+def table_perturbation(trials: list[TrialRecord], base: Table) -> Table:
     """The perturbation columns of Table I or III (`base`) with both figures: the success rate (the paper's)
     and the completion score beside it, per setting and averaged, for the base table's rows."""
     settings = [c.key for c in base.columns if c.key in PERTURBED]
@@ -173,7 +179,7 @@ def table_perturbation(trials: list[Trial], base: Table) -> Table:
     return table
 
 
-def table_three(trials: list[Trial], metric: str = "score", with_paper: bool = False) -> Table:
+def table_three(trials: list[TrialRecord], metric: str = "score", with_paper: bool = False) -> Table:
     """Paper Table III: the policy ablations on Wiping, Wiping-P, Swiping-P, with the mean recovery time."""
     grouped = group_trials(trials)
     what = "Success rate" if metric == "success" else "Completion score"
@@ -297,9 +303,10 @@ def table_two_paired(evals: dict[str, list[dict]]) -> Table | None:
     return table
 
 
-def _latency_mean(trials: list[Trial], field_name: str, key: str) -> float | None:
+def _latency_mean(trials: list[TrialRecord], field_name: str, key: str) -> float | None:
     """Mean of a per-trial latency statistic, weighted by episode frames when every trial has them."""
-    pairs = [(getattr(t, field_name)[key], t.episode_frames) for t in trials if key in getattr(t, field_name)]
+    pairs = [(stats_ms[key], t.episode_frames) for t in trials
+             if (stats_ms := getattr(t, field_name) or {}).get(key) is not None]
     if not pairs:
         return None
     values = np.array([v for v, _ in pairs])
@@ -311,15 +318,15 @@ def _hz(ms: float | None) -> float | None:
     return 1000.0 / ms if ms else None
 
 
-def table_rates(trials: list[Trial], with_paper: bool = False) -> Table | None:
+def table_rates(trials: list[TrialRecord], with_paper: bool = False) -> Table | None:
     """Inference rates per method from the latency fields; None when no record has them."""
-    grouped: dict[str, list[Trial]] = defaultdict(list)
+    grouped: dict[str, list[TrialRecord]] = defaultdict(list)
     for trial in trials:
         if trial.latency_ms or trial.replan_latency_ms:
             grouped[trial.method].append(trial)
     if not grouped:
         return None
-    uses_mean = all("mean" in t.latency_ms for ts in grouped.values() for t in ts)
+    uses_mean = all((t.latency_ms or {}).get("mean") is not None for ts in grouped.values() for t in ts)
     step_key = "mean" if uses_mean else "p50"
     ms = {"unit": "ms", "scale": 1.0, "digits": 2, "better": ""}
     columns = [Column("step_ms", f"Step latency {step_key} (ms)", **ms),
@@ -348,7 +355,7 @@ def table_rates(trials: list[Trial], with_paper: bool = False) -> Table | None:
     return table
 
 
-def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Table:
+def table_paired(trials: list[TrialRecord], base: Table, metric: str = "score") -> Table:
     """Ours minus each other method of `base`, per setting, over trials matched by seed, with sign-flip p-values."""
     grouped = group_trials(trials)
     settings = [c for c in base.columns if c.key in SETTINGS]
@@ -366,8 +373,8 @@ def table_paired(trials: list[Trial], base: Table, metric: str = "score") -> Tab
             continue
         differences = {}
         for column in settings:
-            ours = {t.pair: t for t in grouped.get((OURS, column.key), [])}
-            theirs = {t.pair: t for t in grouped.get((row.key, column.key), [])}
+            ours = {_pair(t): t for t in grouped.get((OURS, column.key), [])}
+            theirs = {_pair(t): t for t in grouped.get((row.key, column.key), [])}
             seeds = sorted(ours.keys() & theirs.keys())
             differences[column.key] = (_values([ours[s] for s in seeds], metric)
                                        - _values([theirs[s] for s in seeds], metric))
@@ -406,20 +413,20 @@ def _recovery_differences(grouped: dict, method: str, settings: list[Column]) ->
     """Ours' recovery time minus `method`'s (s) on the perturbed settings' seeds where both recovered."""
     differences = []
     for column in [c for c in settings if c.key in PERTURBED]:
-        ours = {t.pair: t.recovery_time for t in grouped.get((OURS, column.key), []) if t.recovery_time is not None}
-        theirs = {t.pair: t.recovery_time for t in grouped.get((method, column.key), [])
+        ours = {_pair(t): t.recovery_time for t in grouped.get((OURS, column.key), []) if t.recovery_time is not None}
+        theirs = {_pair(t): t.recovery_time for t in grouped.get((method, column.key), [])
                   if t.recovery_time is not None}
         differences += [ours[seed] - theirs[seed] for seed in sorted(ours.keys() & theirs.keys())]
     return np.array(differences)
 
 
-def unknown_names(trials: list[Trial]) -> list[str]:
+def unknown_names(trials: list[TrialRecord]) -> list[str]:
     """Warnings for records whose setting no table knows (a user policy's method is a Table I row)."""
     settings = sorted({t.setting for t in trials} - set(SETTINGS))
     return [f"settings no table shows: {', '.join(settings)}"] if settings else []
 
 
-def table_failures(trials: list[Trial]) -> Table:
+def table_failures(trials: list[TrialRecord]) -> Table:
     """How the trials ended: per method and setting (table order), the % of its trials in each failure class
     present (tfs_cli.trials.failure_class; `tfs report --failures`)."""
     from tfs_cli.trials import FAILURE_CLASSES

@@ -16,6 +16,7 @@ from collections.abc import Callable
 import torch
 
 from tfs_cli.checkpoints import Run
+from tfs_cli.train.tracker import open_tracker
 
 
 def rank_and_world() -> tuple[int, int]:
@@ -98,11 +99,24 @@ def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor,
         run.truncate_log(start)
     else:
         run.clear_log()
-    if start == 0:
-        run.log({"step": 0, **{f"val_{k}": v for k, v in validate().items()}})
+    run.tracker = open_tracker(cfg["log"], run.folder, config, start) if run.writer else None
+    try:
+        if start == 0:
+            run.log({"step": 0, **{f"val_{k}": v for k, v in validate().items()}})
+        _steps(model, step_loss, validate, cfg, run, config, world, optimizer, scheduler, range(start, cfg["steps"]),
+               on_step, ema)
+    finally:
+        run.close_tracker()
+    return cfg["steps"]
+
+
+def _steps(model, step_loss, validate, cfg: dict, run: Run, config: dict, world: int, optimizer, scheduler,
+           steps: range, on_step, ema) -> None:
+    """`train`'s optimisation steps `steps`: validate, checkpoint and log as its docstring says."""
+    device = next(model.parameters()).device
     model.train()
     autocast = torch.autocast("cuda", dtype=torch.bfloat16) if device.type == "cuda" else torch.autocast("cpu", enabled=False)
-    for step in range(start, cfg["steps"]):
+    for step in steps:
         with autocast:
             loss, parts = step_loss(step)
         optimizer.zero_grad(set_to_none=True)
@@ -125,4 +139,3 @@ def train(model: torch.nn.Module, step_loss: Callable[[int], tuple[torch.Tensor,
             run.log({"step": done, **parts})
         if on_step is not None:
             on_step(done, parts)
-    return cfg["steps"]

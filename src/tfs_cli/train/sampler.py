@@ -62,6 +62,22 @@ class PolicySampler(BlockSampler):
             state = self.data["state"] if "state" in self.data else read_rows(store.dataset("frames/obs/state"), rows)
             self.data["pose_targets"], self.data["pose_present"] = pose_targets(self.data.pop("poses"), state)
 
+    def frame_sample(self, name: str, frames: int) -> np.ndarray:
+        """Stream `name`'s frames over every training episode, at most `frames` of them evenly spaced:
+        what a method fits data-dependent buffers on (RDP's tactile PCA). With the episodes in one
+        block, the block in memory (every frame); above the budget, each block read in turn and thinned,
+        so the fit sees every block, not only the first."""
+        if not self.blocks.blocked:
+            return self.data[name]
+        rows = episode_rows(self.store, np.sort(self.blocks.episodes))
+        keep = np.unique(np.linspace(0, len(rows) - 1, min(frames, len(rows))).round().astype(np.int64))
+        parts = []
+        for episodes in self.blocks.blocks(0):
+            block_rows = episode_rows(self.store, episodes)
+            chosen = np.isin(block_rows, rows[keep])
+            parts.append(read_rows(self.store.dataset(self.keys[name]), block_rows)[chosen])
+        return np.concatenate(parts)
+
     def rows_batch(self, rows: np.ndarray) -> dict[str, torch.Tensor]:
         """The samples at local frame `rows` (B,)."""
         out = {}

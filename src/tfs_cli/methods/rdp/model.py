@@ -110,6 +110,7 @@ class RDP(ChunkPolicy):
         self.feedback, self.latent_shape = base["feedback"], (horizon // every, latent)
         self.kl_weight, self.latent_weight = base["kl_weight"], base["latent_weight"]
         self.pca = TactilePCA(base["pca_dims"]) if self.feedback == "tactile" else None
+        self.pca_frames = base.get("pca_frames")    # only training reads it (runs recorded before it lack it)
         feedback_dim = base["pca_dims"] if self.pca is not None else 6
         self.encoder = ActionEncoder(base["encoder_channels"], latent, levels)
         self.decoder = FeedbackDecoder(latent, horizon // every, feedback_dim, base["decoder_hidden"], horizon)
@@ -126,7 +127,7 @@ class RDP(ChunkPolicy):
 
     def fit_data(self, sampler) -> None:
         if self.pca is not None:
-            self.pca.fit(torch.from_numpy(sampler.data["tactile"]))
+            self.pca.fit(torch.from_numpy(sampler.frame_sample("tactile", self.pca_frames)))
 
     def condition(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
         return self.observe(batch, self.normalizer)
