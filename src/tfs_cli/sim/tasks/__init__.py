@@ -1,1 +1,1 @@
-"""Task classes: scenes, randomisation, scoring and perturbations read from tasks/*.yaml."""
+"""Task classes: scenes, randomisation, scoring and perturbations read from their settings in specs/*.yaml."""

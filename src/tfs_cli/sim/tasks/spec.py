@@ -1,4 +1,5 @@
-"""Task specs: YAML files in the top-level `tasks/` folder (shipped in the wheel as `tfs_cli.tasks`).
+"""Task specs: YAML files in `src/tfs_cli/sim/tasks/specs/` (package data `tfs_cli.sim.tasks.specs`),
+beside the task classes that read them.
 
 A spec names its `type` (the Python task class), a `setting`, and the scene, randomisation,
 horizon, scoring and perturbation parameters. A spec may name `base: <task>` and override
@@ -18,10 +19,12 @@ import numpy as np
 from tfs_cli.config import parse_mapping
 from tfs_cli.errors import TfsError
 
+SPECS = "tfs_cli.sim.tasks.specs"          # the package holding the shipped settings' YAML
+
 
 def task_names() -> list[str]:
     """The shipped task settings, sorted."""
-    folder = resources.files("tfs_cli.tasks")
+    folder = resources.files(SPECS)
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 
@@ -32,7 +35,7 @@ def _read(source: str) -> tuple[str, dict]:
             raise TfsError(f"task file {source} does not exist")
         text, name = path.read_text(), path.stem
     elif source in task_names():
-        text, name = resources.files("tfs_cli.tasks").joinpath(f"{source}.yaml").read_text(), source
+        text, name = resources.files(SPECS).joinpath(f"{source}.yaml").read_text(), source
     else:
         raise TfsError(f"unknown task {source!r}: use one of {', '.join(task_names())} or a YAML file")
     return name, parse_mapping(text, f"task {source!r}")

@@ -1,1 +1,0 @@
-"""Task specs (YAML), shipped as package data."""
