@@ -35,6 +35,11 @@ def kind(method: str) -> str:
     return KINDS.get(method, "user")
 
 
+def is_ours(method: str) -> bool:
+    """TacForeSight itself (the paired tables' reference row), not one of its ablations."""
+    return kind(method) == "ours"
+
+
 def is_expert(method: str) -> bool:
     return kind(method) == "expert"
 

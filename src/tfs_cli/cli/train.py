@@ -11,7 +11,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from tfs_cli.cli.common import Device, Log, Overrides, Preset, Resume, TrainingData, with_log
 from tfs_cli.config import load_preset
-from tfs_cli.vocabulary import OURS, WRENCH, ZERO, is_reference
+from tfs_cli.vocabulary import OURS, WRENCH, has_run_folder, is_reference
 from tfs_cli.workspace import Workspace
 
 train_app = typer.Typer(no_args_is_help=True, help="Train models: the tactile world model and the policies.")
@@ -106,8 +106,9 @@ def train_policy(
 ) -> None:
     from tfs_cli.train.run import policy_training
 
-    if method == ZERO:
-        Console(soft_wrap=True).print("zero needs no training: `tfs bench --methods zero` runs it without a run folder")
+    if is_reference(method) and not has_run_folder(method):      # zero: nothing to fit
+        Console(soft_wrap=True).print(f"{method} needs no training: `tfs bench --methods {method}` runs it without a "
+                                      "run folder")
         return
     training = policy_training(method, task, data, wm, out, vision_weights, resume, device, preset,
                                with_log(overrides, "train_policy", log),

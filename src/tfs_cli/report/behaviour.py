@@ -17,7 +17,7 @@ import numpy as np
 
 from tfs_cli.plots import plt, save_figures
 from tfs_cli.trials import FAILURE_CLASSES, TrialRecord
-from tfs_cli.vocabulary import SETTINGS, TITLES
+from tfs_cli.vocabulary import SETTINGS, TITLES, is_expert
 
 CLASS_COLOURS = {"success": "#31a354", "error": "#252525", "no_contact": "#bdbdbd", "stalled_before_trigger": "#e6550d",
                  "lost_contact": "#9e9ac8", "stalled": "#fdae6b", "slow": "#6baed6", "timeout": "#f0f0f0"}
@@ -103,7 +103,7 @@ def progress_chart(trials: list[TrialRecord], out_dir: Path, stem: str = "progre
             if not mine or len(rates) > 1:
                 continue
             times, mean = mean_progress(mine, horizon_s)
-            expert = method == "expert"
+            expert = is_expert(method)
             ax.plot(times, 100 * mean, color="black" if expert else colours[method], lw=1.8 if expert else 1.1,
                     ls="--" if expert else "-", label=f"{TITLES.get(method, method)} (n={len(mine)})")
         fired = [t.perturbation_time for t in here if t.perturbation_time is not None]

@@ -35,6 +35,7 @@ from tfs_cli.vocabulary import (
     UNRANKED,
     WM_CONDITIONS,
     is_expert,
+    is_ours,
     is_ranked,
     is_reference,
 )
@@ -369,7 +370,7 @@ def table_paired(trials: list[TrialRecord], base: Table, metric: str = "score") 
                               show_n=True))
     rows = []
     for row in base.rows:
-        if row.key == OURS:
+        if is_ours(row.key):
             continue
         differences = {}
         for column in settings:
