@@ -8,6 +8,7 @@ import sys
 import time
 
 import h5py
+import pytest
 
 from tests.helpers import run
 from tfs_cli.data.episode import SCHEMA_VERSION, read_episode
@@ -62,6 +63,7 @@ def test_resume_refuses_another_task(tmp_path, capsys):
     assert "holds 'swiping'" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_sigkill_leaves_only_complete_files_and_resume_finishes(tmp_path):
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "tfs_cli", *ARGS, "--episodes", "5", "--out", str(out)]

@@ -132,6 +132,7 @@ def _relabelled_store(store_path, root):
     return root / "store.h5"
 
 
+@pytest.mark.slow
 def test_cli_eval_wm_figures(demos, tmp_path, capsys):
     store, wm = demos
     relabelled = _relabelled_store(store, tmp_path / "data")

@@ -304,6 +304,7 @@ def test_min_epochs_raises_the_steps_to_that_many_passes_over_the_training_frame
     assert config["meta"]["episodes"]["train_frames"] == frames
 
 
+@pytest.mark.slow
 def test_the_pose_probe_teaches_the_camera_where_the_reader_is(demos, tmp_path):
     """With policy.vision.pose_weight the camera encoder's features come to predict the reader's position relative
     to the TCP on validation frames (far better than at step 1) and the probe's loss falls; the probe is saved and

@@ -42,6 +42,7 @@ def rotation_6d(rotation: np.ndarray) -> np.ndarray:
     return np.r_[rotation[:, 0], rotation[:, 1]]
 
 
+@pytest.mark.slow
 def test_rdp_tokenizer_reconstructs_held_out_chunks(demos):
     store, _ = demos
     torch.manual_seed(0)

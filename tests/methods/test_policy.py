@@ -178,6 +178,7 @@ def _ddp_rank(rank: int, store: str, wm: str, out: str, port: int, digests) -> N
         dist.destroy_process_group()
 
 
+@pytest.mark.slow
 def test_data_parallel_ranks_agree(demos, tmp_path):
     """Two gloo ranks: their own batches, averaged gradients, identical EMA weights; rank 0 writes."""
     store, wm = demos

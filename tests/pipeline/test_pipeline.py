@@ -186,6 +186,7 @@ def record_span(path: str, seconds: float, fail: bool = False, partner: str | No
     Path(path).write_text(json.dumps([start, time.time(), met]))
 
 
+@pytest.mark.slow
 def test_run_starts_jobs_side_by_side_in_processes_and_reports_a_failed_one(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     span = {n: str(tmp_path / f"{n}.json") for n in ("a", "b", "c")}
@@ -209,6 +210,7 @@ def test_run_starts_jobs_side_by_side_in_processes_and_reports_a_failed_one(tmp_
         schedule.run([broken], 2, alone.append, lambda *a: None, console=None)
 
 
+@pytest.mark.slow
 def test_a_failed_job_holds_back_only_what_needs_it(tmp_path, monkeypatch):
     """Hours into an unattended run one job fails (here: killed, as the out-of-memory killer does): the
     stages that need it, directly or not, wait for the rerun; every other job still runs; the stage that
@@ -256,6 +258,7 @@ def test_the_calibration_is_cached_per_preset_and_measures_each_job(tmp_path, mo
     assert 0 < shared["step_s"] < wm["step_s"] / 3
 
 
+@pytest.mark.slow
 def test_the_calibration_records_each_tasks_episodes_side_by_side_over_several_seeds(monkeypatch):
     """An episode's length varies with its seed: the estimate takes the mean over EPISODE_SEEDS of them."""
     from tfs_cli.sim.episode import Recorder

@@ -38,6 +38,7 @@ def preset(**train):
     return cfg
 
 
+@pytest.mark.slow
 def test_training_lowers_validation_mse_by_half(store, tmp_path):
     final, _ = train_wm(store, preset(steps=80), "wrench", tmp_path / "run")
     first = json.loads((tmp_path / "run" / "metrics.jsonl").read_text().splitlines()[0])
@@ -46,6 +47,7 @@ def test_training_lowers_validation_mse_by_half(store, tmp_path):
     assert {"config.yaml", "model.safetensors", "state.pt", "metrics.jsonl"} <= {p.name for p in (tmp_path / "run").iterdir()}
 
 
+@pytest.mark.slow
 def test_resume_is_bit_identical_on_cpu(store, tmp_path):
     cfg = preset(steps=30, val_every=10)
     train_wm(store, cfg, "wrench", tmp_path / "whole", device="cpu")
@@ -120,6 +122,7 @@ def _ddp_rank(rank: int, store_path: str, out: str, port: int, digests) -> None:
         dist.destroy_process_group()
 
 
+@pytest.mark.slow
 def test_data_parallel_ranks_agree(store, tmp_path):
     """Two gloo ranks on one machine: different batches, averaged gradients, identical weights."""
     digests = run_two_ranks(_ddp_rank, (str(store), str(tmp_path / "ddp")), timeout=120)
@@ -209,6 +212,7 @@ def test_a_run_on_a_shared_tokenizer_writes_that_tokenizers_z_and_its_own_foreca
         assert not np.array_equal(shared["zhat"][()], tokenizer["zhat"][()])     # its own predictor's forecasts
 
 
+@pytest.mark.slow
 def test_the_conditions_study_trains_the_wrench_model_first_and_shares_its_tokenizer(store, tmp_path, monkeypatch):
     from tfs_cli.checkpoints import read_config
     from tfs_cli.evaluate import conditions
