@@ -61,7 +61,7 @@ def test_a_resumed_run_logs_each_step_once(tmp_path):
     assert steps == [10, 20, 30]
 
 
-@pytest.mark.slow                                  # W&B starts its service process: about 10 s
+@pytest.mark.slow                                  # W&B starts its service process
 def test_wandb_offline_writes_a_run_folder(tmp_path, monkeypatch):
     monkeypatch.setenv("WANDB_SILENT", "true")
     monkeypatch.delenv("WANDB_MODE", raising=False)
