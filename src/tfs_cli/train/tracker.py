@@ -16,8 +16,6 @@ from typing import Protocol
 from tfs_cli.config import TRACKERS
 from tfs_cli.errors import TfsError
 
-EXTRA = {"tensorboard": "tensorboard", "wandb": "wandb"}     # the pip extra of each: pip install 'tfs-cli[NAME]'
-
 
 class Tracker(Protocol):
     def log(self, record: dict) -> None: ...
@@ -68,7 +66,8 @@ class Wandb:
 
 def open_tracker(name: str, folder: Path, config: dict, start: int) -> Tracker | None:
     """The tracker called `name` for the run in `folder` resumed at step `start` (None for `none`);
-    a tracker whose package is missing is one error line naming the extra to install."""
+    a tracker whose package is missing is one error line naming the extra to install (the extra, the
+    package and the tracker share the name)."""
     if name not in TRACKERS:
         raise TfsError(f"unknown tracker {name!r}: use one of {', '.join(TRACKERS)}")
     if name == "none":
@@ -76,4 +75,4 @@ def open_tracker(name: str, folder: Path, config: dict, start: int) -> Tracker |
     try:
         return TensorBoard(folder, start) if name == "tensorboard" else Wandb(folder, config)
     except ImportError:
-        raise TfsError(f"--log {name} needs the {EXTRA[name]} package: pip install 'tfs-cli[{EXTRA[name]}]'") from None
+        raise TfsError(f"--log {name} needs the {name} package: pip install 'tfs-cli[{name}]'") from None
